@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(settle3d VERSION 0.1.0 LANGUAGES CXX)
+
+# Release unless told otherwise: packs of tens of thousands of grains are the normal case.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(SETTLE3D_BUILD_TESTS "Build the test suite" ON)
+option(SETTLE3D_BUILD_BENCH "Build the benchmarks" ON)
+
+# Determinism: no fused multiply-add contraction, no fast-math. The same scene and seed must give
+# the same bytes with any thread count (and, within one binary, with scalar and batched kernels).
+set(SETTLE3D_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local)
+set(SETTLE3D_FP_FLAGS -ffp-contract=off -fno-fast-math)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PNG REQUIRED)
+find_package(Threads REQUIRED)
+
+# TetGen (Debian libtet1.5-dev) ships a header and a library but no CMake config.
+find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
+find_library(TETGEN_LIBRARY NAMES tet REQUIRED)
+add_library(tetgen::tetgen UNKNOWN IMPORTED)
+set_target_properties(tetgen::tetgen PROPERTIES
+  IMPORTED_LOCATION "${TETGEN_LIBRARY}"
+  INTERFACE_INCLUDE_DIRECTORIES "${TETGEN_INCLUDE_DIR}"
+  INTERFACE_COMPILE_DEFINITIONS TETLIBRARY)
+
+add_subdirectory(kernels)
+add_subdirectory(engine)
+add_subdirectory(tools)
+
+if(SETTLE3D_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SETTLE3D_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

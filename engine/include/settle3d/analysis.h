@@ -1,0 +1,46 @@
+// Analysis of a pack (paper section 12): porosities, inner surface, sorting and the settled mass
+// spectrum, counting only what lies inside the box (grains that stick out are clipped exactly).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "settle3d/pack.h"
+
+namespace s3d {
+
+struct ClassShare {
+  std::string type;      // quartz, feldspar, mica
+  std::string fraction;  // DIN 4022 name or custom_<min>-<max>
+  double target_percent = 0.0;   // from the scene
+  double settled_percent = 0.0;  // of the grain mass inside the box
+};
+
+struct SortingCoefficients {
+  double p25_mm = 0.0, p75_mm = 0.0;  // sizes at 25 % and 75 % of the cumulative mass (finest first)
+  double paper_p75_over_p25 = 0.0;    // the paper's eq. 9 as printed
+  double trask_sqrt_q3_over_q1 = 0.0; // Trask (1932): So = sqrt(Q3 / Q1)
+};
+
+struct PackAnalysis {
+  std::size_t grains_in_box = 0;   // grains with any part inside the box
+  std::size_t grains_settled = 0;  // all settled grains
+  double bulk_volume_mm3 = 0.0;
+  double grain_volume_mm3 = 0.0;   // inside the box
+  double inner_surface_mm2 = 0.0;  // grain surface inside the box
+  double film_thickness_mm = 0.0004;  // bound water film, 0.4 um (eq. 12)
+  double bound_volume_mm3 = 0.0;
+  double porosity_total = 0.0;      // eq. 10
+  double porosity_effective = 0.0;  // eq. 11
+  SortingCoefficients sorting;
+  std::vector<ClassShare> mass_percent;
+  std::vector<double> grain_volume_in_box;  // per grain, mm3
+  std::vector<double> grain_area_in_box;    // per grain, mm2
+};
+
+PackAnalysis analyze(const Pack& pack);
+
+// Sorting coefficients from (sieve diameter, mass) samples; exposed for tests.
+SortingCoefficients sorting_coefficients(std::vector<std::pair<double, double>> size_mass);
+
+}  // namespace s3d

@@ -1,0 +1,54 @@
+// A finished (or interrupted) pack: the scene it came from and every settled grain exactly, as
+// the analysis and the exports see it. Self-contained: no engine internals.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "settle3d/scene.h"
+
+namespace s3d {
+
+struct PackGrain {
+  std::uint32_t kind = 0;      // index into Scene::grains
+  std::uint32_t fraction = 0;  // index into that kind's fractions
+  std::uint64_t stream_index = 0;
+  double sieve_diameter = 0.0;  // mm
+  double volume = 0.0;          // mm3, whole grain
+  double area = 0.0;            // mm2, whole grain
+  double mass_g = 0.0;
+  double max_diameter = 0.0;    // mm
+  std::array<double, 3> cg{};   // solid centre of gravity, mm
+  std::array<double, 4> orientation{1.0, 0.0, 0.0, 0.0};  // unit quaternion w, x, y, z
+  std::uint32_t steps = 0;      // pathway steps (translations + rotations)
+};
+
+// What happened during the run, for the report.
+struct RunStats {
+  std::uint64_t grains_generated = 0;
+  std::uint64_t removed_sliding = 0;   // stable but on a contact plane steeper than friction
+  std::uint64_t removed_jammed = 0;    // could neither rest nor move on (docs/pathway.md)
+  std::uint64_t forced_stops = 0;      // hit the step cap; target 0
+  std::uint64_t translations = 0, rotations = 0;
+  std::string stop_reason;             // "full", "max_grains" or "interrupted"
+  double elapsed_s = 0.0;
+  int threads = 1;
+};
+
+struct Pack {
+  Scene scene;
+  std::uint32_t vertices_per_grain = 0;
+  std::vector<std::array<std::uint32_t, 3>> triangles;  // shared by all grains, local indices
+  std::vector<PackGrain> grains;                        // in settling order: id = index
+  std::vector<double> vertices;  // x, y, z of grain 0's vertices, then grain 1's, ...
+  RunStats stats;
+
+  std::array<double, 3> vertex(std::size_t grain, std::uint32_t local) const {
+    const std::size_t i = 3 * (grain * vertices_per_grain + local);
+    return {vertices[i], vertices[i + 1], vertices[i + 2]};
+  }
+};
+
+}  // namespace s3d

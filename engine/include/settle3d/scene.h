@@ -1,0 +1,74 @@
+// A scene: what the user asks settle3d to build (paper section 6, "model data"). Loaded from a
+// TOML file; the reference of every key is in README.md ("Scene files"). Keys may be added in
+// later versions but are never renamed.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace s3d {
+
+// How a grain type's shape is made from the refined icosahedron (paper section 4).
+struct Morphology {
+  std::array<double, 3> axis_ratios{1.0, 1.0, 1.0};  // relative semi-axes along x, y, z
+  std::array<double, 3> clamp{1.0, 1.0, 1.0};        // borders, as fractions of each semi-axis
+  double roughness = 0.0;                            // radial noise amplitude, fraction of radius
+};
+
+// A size class of one grain type: DIN 4022 fraction or a custom range (min == max: one size).
+struct SizeFraction {
+  std::string name;  // "medium_sand", or "custom_0.4-0.4"
+  double min_mm = 0.0;
+  double max_mm = 0.0;
+  double mass_percent = 0.0;  // of the total mass of all types and fractions
+};
+
+struct GrainKind {
+  std::string type;  // quartz, feldspar or mica
+  double density = 2.65;  // g/cm3
+  Morphology morphology;
+  std::vector<SizeFraction> fractions;
+  int source_line = 0;
+};
+
+enum class FloorMode { support, stop };
+enum class SidesMode { stop, wall, periodic };
+
+struct Scene {
+  std::filesystem::path source;  // the scene file, for messages and the report
+
+  std::array<double, 3> box_origin{0.0, 0.0, 0.0};  // mm; the box is origin + [0, size]
+  std::array<double, 3> box_size{3.0, 3.0, 3.0};    // mm; x, y (vertical), z
+
+  std::uint64_t seed = 1;
+  std::uint64_t max_grains = 100000;
+  int refinement = 1;  // 0 = icosahedron
+  // Processes (paper section 11): translation is always on; rotation and sliding are opt-in and
+  // nothing of them is set up when they are off.
+  bool rotation = false;
+  bool sliding = false;
+  double friction_angle_deg = 30.0;
+  std::uint32_t full_after = 50;  // the box is full after this many grains in a row settle above it
+  std::uint32_t max_steps = 2000;  // per grain: translations + rotations before a forced stop
+
+  FloorMode floor = FloorMode::support;
+  SidesMode sides = SidesMode::stop;
+
+  std::vector<GrainKind> grains;
+};
+
+// Reads and validates a scene file. Throws InputError ("FILE:LINE: key: what is wrong") on any
+// problem; nothing is simulated before the whole file has been checked.
+Scene load_scene(const std::filesystem::path& path);
+
+// Same, from TOML text (the name is used in messages).
+Scene parse_scene(const std::string& text, const std::string& source_name);
+
+// DIN 4022 fraction bounds in mm; false when the name is unknown.
+bool din4022_fraction(const std::string& name, double& min_mm, double& max_mm);
+const std::vector<std::string>& din4022_fraction_names();
+
+}  // namespace s3d

@@ -1,0 +1,35 @@
+// Running a scene: scene -> grain stream -> pathway -> settled store -> Pack.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+
+#include "settle3d/pack.h"
+#include "settle3d/scene.h"
+
+namespace s3d {
+
+struct Progress {
+  std::uint64_t settled = 0;
+  std::uint64_t generated = 0;
+  double fill_height = 0.0;  // highest settled point above the floor, mm
+  double elapsed_s = 0.0;
+};
+
+struct RunOptions {
+  std::optional<std::uint64_t> seed;        // overrides [run] seed
+  std::optional<std::uint64_t> max_grains;  // overrides [run] max_grains
+  int threads = 0;                          // 0: all cores
+  bool use_ray_bound = true;                // Embree preselection (off only for benchmarks)
+  // Called from the simulating thread about every progress_interval_s; keep it cheap.
+  std::function<void(const Progress&)> progress;
+  double progress_interval_s = 0.5;
+  // Set (e.g. by a signal handler) to stop after the grain in flight; the pack so far is returned.
+  const std::atomic<bool>* stop = nullptr;
+};
+
+Pack run_scene(const Scene& scene, const RunOptions& options = {});
+
+}  // namespace s3d

@@ -1,0 +1,5 @@
+#pragma once
+
+namespace s3d {
+inline constexpr const char* kVersion = "0.1.0";
+}  // namespace s3d

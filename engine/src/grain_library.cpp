@@ -1,0 +1,42 @@
+#include "grain_library.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace s3d {
+
+GrainLibrary::GrainLibrary(const Scene& scene) {
+  const Icosphere sphere = make_icosphere(scene.refinement);
+  topology = sphere.topology;
+  smallest_sieve = std::numeric_limits<double>::infinity();
+  for (std::uint32_t k = 0; k < scene.grains.size(); ++k) {
+    const GrainKind& kind = scene.grains[k];
+    shapes.push_back(make_shape_template(sphere, kind.morphology));
+    const ShapeTemplate& shape = shapes.back();
+    // Volume of the unit template (sieve diameter = intermediate extent) for expected masses.
+    const MeshProperties unit = compute_properties(shape.vertices, topology);
+    const double unit_volume = unit.volume / std::pow(shape.intermediate_extent, 3);
+    double radius = 0.0;
+    for (const Vec3& v : shape.vertices) radius = std::max(radius, kern::norm(v - unit.centroid));
+    for (std::uint32_t f = 0; f < kind.fractions.size(); ++f) {
+      const SizeFraction& fr = kind.fractions[f];
+      GrainClass c;
+      c.kind = k;
+      c.fraction = f;
+      c.min_mm = fr.min_mm;
+      c.max_mm = fr.max_mm;
+      c.target_share = fr.mass_percent / 100.0;
+      // Sizes are uniform in diameter within a fraction, so E[d^3] = (b^4 - a^4) / (4 (b - a)).
+      const double a = fr.min_mm, b = fr.max_mm;
+      const double mean_d3 = b > a ? (b * b * b * b - a * a * a * a) / (4.0 * (b - a)) : a * a * a;
+      c.mean_mass_g = grain_mass_g(unit_volume * mean_d3, kind.density);
+      classes.push_back(c);
+      const double scale = b / shape.intermediate_extent * (1.0 + kind.morphology.roughness);
+      largest_bounding_radius = std::max(largest_bounding_radius, scale * radius);
+      largest_diameter = std::max(largest_diameter, scale * shape.max_diameter);
+      smallest_sieve = std::min(smallest_sieve, a);
+    }
+  }
+}
+
+}  // namespace s3d

@@ -1,0 +1,36 @@
+// What a scene's grains are made of, built once per run: the shared topology of the refinement
+// level, one shape template per grain kind, and the table of (kind, fraction) classes with their
+// target mass shares. The grain stream draws from it; the scene loader checks against it.
+#pragma once
+
+#include <vector>
+
+#include "icosphere.h"
+#include "morphology.h"
+#include "settle3d/scene.h"
+
+namespace s3d {
+
+struct GrainClass {
+  std::uint32_t kind = 0;      // index into Scene::grains
+  std::uint32_t fraction = 0;  // index into that kind's fractions
+  double min_mm = 0.0, max_mm = 0.0;
+  double target_share = 0.0;   // of the total mass, 0..1
+  double mean_mass_g = 0.0;    // expected mass of one grain of this class
+};
+
+struct GrainLibrary {
+  Topology topology;
+  std::vector<ShapeTemplate> shapes;  // per kind
+  std::vector<GrainClass> classes;
+  double largest_bounding_radius = 0.0;  // over all classes, mm (for search radii)
+  double largest_diameter = 0.0;         // mm
+  double smallest_sieve = 0.0;           // mm
+
+  explicit GrainLibrary(const Scene& scene);
+};
+
+// mm3 x g/cm3 -> g
+inline double grain_mass_g(double volume_mm3, double density) { return volume_mm3 * density * 1e-3; }
+
+}  // namespace s3d

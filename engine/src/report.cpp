@@ -1,0 +1,110 @@
+#include <cstdio>
+
+#include "atomic_file.h"
+#include "json_writer.h"
+#include "settle3d/exports.h"
+#include "settle3d/version.h"
+
+namespace s3d {
+namespace {
+
+const char* floor_name(FloorMode m) { return m == FloorMode::support ? "support" : "stop"; }
+const char* sides_name(SidesMode m) {
+  switch (m) {
+    case SidesMode::stop: return "stop";
+    case SidesMode::wall: return "wall";
+    case SidesMode::periodic: return "periodic";
+  }
+  return "?";
+}
+
+}  // namespace
+
+std::string report_json(const Pack& pack, const PackAnalysis& a) {
+  const Scene& scene = pack.scene;
+  const RunStats& st = pack.stats;
+  using ull = unsigned long long;
+  JsonWriter j;
+  j.begin_object();
+  j.key("settle3d_version").value(kVersion);
+  j.key("scene").value(scene.source.string());
+  j.key("seed").value(ull(scene.seed));
+  j.key("box_mm").begin_array();
+  for (double v : scene.box_size) j.value(v);
+  j.end_array();
+  j.key("box_origin_mm").begin_array();
+  for (double v : scene.box_origin) j.value(v);
+  j.end_array();
+  j.key("refinement").value(scene.refinement);
+  j.key("processes").begin_array().value("translation");
+  if (scene.rotation) j.value("rotation");
+  if (scene.sliding) j.value("sliding");
+  j.end_array();
+  j.key("boundaries").begin_object();
+  j.key("floor").value(floor_name(scene.floor));
+  j.key("sides").value(sides_name(scene.sides));
+  j.end_object();
+
+  j.key("grains").value(ull(a.grains_in_box));
+  j.key("grains_settled").value(ull(a.grains_settled));
+  j.key("grains_generated").value(ull(st.grains_generated));
+  j.key("removed_sliding").value(ull(st.removed_sliding));
+  j.key("removed_jammed").value(ull(st.removed_jammed));
+  j.key("forced_stops").value(ull(st.forced_stops));
+  j.key("stop_reason").value(st.stop_reason);
+
+  j.key("bulk_volume_mm3").value(a.bulk_volume_mm3);
+  j.key("grain_volume_mm3").value(a.grain_volume_mm3);
+  j.key("inner_surface_mm2").value(a.inner_surface_mm2);
+  j.key("film_thickness_um").value(a.film_thickness_mm * 1000.0);
+  j.key("bound_volume_mm3").value(a.bound_volume_mm3);
+  j.key("porosity_total").value(a.porosity_total);
+  j.key("porosity_effective").value(a.porosity_effective);
+  j.key("trask_sorting").begin_object();
+  j.key("paper_P75_over_P25").value(a.sorting.paper_p75_over_p25);
+  j.key("trask_sqrt_Q3_over_Q1").value(a.sorting.trask_sqrt_q3_over_q1);
+  j.key("P25_mm").value(a.sorting.p25_mm);
+  j.key("P75_mm").value(a.sorting.p75_mm);
+  j.end_object();
+  j.key("mass_percent").begin_object();
+  for (const ClassShare& c : a.mass_percent) j.key(c.type + "." + c.fraction).value(c.settled_percent);
+  j.end_object();
+  j.key("mass_percent_target").begin_object();
+  for (const ClassShare& c : a.mass_percent) j.key(c.type + "." + c.fraction).value(c.target_percent);
+  j.end_object();
+
+  j.key("translations").value(ull(st.translations));
+  j.key("rotations").value(ull(st.rotations));
+  j.key("threads").value(st.threads);
+  j.key("elapsed_s").value(st.elapsed_s);
+  j.key("grains_per_s").value(st.elapsed_s > 0.0 ? double(a.grains_settled) / st.elapsed_s : 0.0);
+  j.end_object();
+  return j.str();
+}
+
+void write_report(const Pack& pack, const PackAnalysis& analysis, const std::filesystem::path& path) {
+  write_file_atomically(path, report_json(pack, analysis));
+}
+
+std::string summary(const Pack& pack, const PackAnalysis& a) {
+  char buf[1024];
+  std::snprintf(buf, sizeof buf,
+                "%zu grains in the box (%zu settled, %llu generated; %llu removed by sliding, "
+                "%llu jammed, %llu forced stops), stopped: %s\n"
+                "grain volume %.4g mm3 of %.4g mm3, inner surface %.4g mm2\n"
+                "porosity total %.2f %%, effective %.2f %% (0.4 um film)\n"
+                "sorting P75/P25 %.3f (paper eq. 9), sqrt(Q3/Q1) %.3f (Trask)\n"
+                "%.2f s, %.0f grains/s, %d thread(s)\n",
+                a.grains_in_box, a.grains_settled, (unsigned long long)pack.stats.grains_generated,
+                (unsigned long long)pack.stats.removed_sliding,
+                (unsigned long long)pack.stats.removed_jammed,
+                (unsigned long long)pack.stats.forced_stops, pack.stats.stop_reason.c_str(),
+                a.grain_volume_mm3, a.bulk_volume_mm3, a.inner_surface_mm2,
+                100.0 * a.porosity_total, 100.0 * a.porosity_effective,
+                a.sorting.paper_p75_over_p25, a.sorting.trask_sqrt_q3_over_q1, pack.stats.elapsed_s,
+                pack.stats.elapsed_s > 0 ? double(a.grains_settled) / pack.stats.elapsed_s : 0.0,
+                pack.stats.threads);
+  return buf;
+}
+
+}  // namespace s3d

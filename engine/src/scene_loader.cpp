@@ -1,0 +1,368 @@
+// Scene files: TOML in, a validated Scene out. Every problem is reported before any work starts,
+// as "FILE:LINE: key: what is wrong" (README.md, "Scene files", lists the keys).
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "icosphere.h"
+#include "morphology.h"
+#include "settle3d/errors.h"
+#include "settle3d/scene.h"
+
+namespace s3d {
+namespace {
+
+const char* type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::date:
+    case toml::node_type::time:
+    case toml::node_type::date_time: return "a date/time";
+    default: return "nothing";
+  }
+}
+
+class SceneReader {
+ public:
+  explicit SceneReader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(int line, const std::string& key, const std::string& what) const {
+    std::ostringstream msg;
+    msg << source_;
+    if (line > 0) msg << ':' << line;
+    msg << ": " << key << ": " << what;
+    throw InputError(msg.str());
+  }
+  [[noreturn]] void fail(const toml::node& node, const std::string& key,
+                         const std::string& what) const {
+    fail(static_cast<int>(node.source().begin.line), key, what);
+  }
+
+  void check_keys(const toml::table& table, const std::string& prefix,
+                  const std::set<std::string>& allowed) const {
+    for (auto&& [k, node] : table) {
+      const std::string name(k.str());
+      if (!allowed.count(name)) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(static_cast<int>(k.source().begin.line), prefix + name,
+             "unknown key (allowed here: " + list + ")");
+      }
+    }
+  }
+
+  const toml::table* optional_table(const toml::table& parent, const char* name) const {
+    const toml::node* node = parent.get(name);
+    if (!node) return nullptr;
+    if (!node->is_table()) fail(*node, name, std::string("must be a table, got ") + type_name(*node));
+    return node->as_table();
+  }
+
+  double number(const toml::node& node, const std::string& key) const {
+    if (node.is_integer()) return static_cast<double>(node.as_integer()->get());
+    if (node.is_floating_point()) {
+      const double v = node.as_floating_point()->get();
+      if (!std::isfinite(v)) fail(node, key, "must be a finite number");
+      return v;
+    }
+    fail(node, key, std::string("must be a number, got ") + type_name(node));
+  }
+
+  std::int64_t integer(const toml::node& node, const std::string& key) const {
+    if (!node.is_integer()) fail(node, key, std::string("must be an integer, got ") + type_name(node));
+    return node.as_integer()->get();
+  }
+
+  std::string string(const toml::node& node, const std::string& key) const {
+    if (!node.is_string()) fail(node, key, std::string("must be a string, got ") + type_name(node));
+    return node.as_string()->get();
+  }
+
+  std::array<double, 3> triple(const toml::node& node, const std::string& key) const {
+    const toml::array* a = node.as_array();
+    if (!a || a->size() != 3)
+      fail(node, key, std::string("must be an array of 3 numbers, got ") +
+                          (a ? std::to_string(a->size()) + " values" : type_name(node)));
+    std::array<double, 3> out{};
+    for (std::size_t i = 0; i < 3; ++i) out[i] = number(*a->get(i), key + "[" + std::to_string(i) + "]");
+    return out;
+  }
+
+ private:
+  std::string source_;
+};
+
+void read_box(const SceneReader& r, const toml::table& root, Scene& scene) {
+  const toml::table* box = r.optional_table(root, "box");
+  if (!box) r.fail(1, "box", "missing table [box] with size = [x, y, z] in mm");
+  r.check_keys(*box, "box.", {"size", "origin"});
+  const toml::node* size = box->get("size");
+  if (!size) r.fail(*box, "box.size", "missing: the box size [x, y, z] in mm");
+  scene.box_size = r.triple(*size, "box.size");
+  for (int i = 0; i < 3; ++i)
+    if (!(scene.box_size[i] > 0.0))
+      r.fail(*size, "box.size", "every size must be positive (mm), got " +
+                                    std::to_string(scene.box_size[i]));
+  if (const toml::node* origin = box->get("origin")) scene.box_origin = r.triple(*origin, "box.origin");
+}
+
+void read_run(const SceneReader& r, const toml::table& root, Scene& scene) {
+  const toml::table* run = r.optional_table(root, "run");
+  if (!run) return;
+  r.check_keys(*run, "run.",
+               {"seed", "max_grains", "refinement", "processes", "friction_angle", "full_after",
+                "max_steps"});
+  if (const toml::node* n = run->get("seed")) {
+    const auto v = r.integer(*n, "run.seed");
+    if (v < 0) r.fail(*n, "run.seed", "must be a non-negative integer");
+    scene.seed = static_cast<std::uint64_t>(v);
+  }
+  if (const toml::node* n = run->get("max_grains")) {
+    const auto v = r.integer(*n, "run.max_grains");
+    if (v < 1) r.fail(*n, "run.max_grains", "must be at least 1, got " + std::to_string(v));
+    scene.max_grains = static_cast<std::uint64_t>(v);
+  }
+  if (const toml::node* n = run->get("refinement")) {
+    const auto v = r.integer(*n, "run.refinement");
+    if (v < 0 || v > kMaxRefinement)
+      r.fail(*n, "run.refinement", "must be from 0 (icosahedron) to 5, got " + std::to_string(v));
+    scene.refinement = static_cast<int>(v);
+  }
+  if (const toml::node* n = run->get("processes")) {
+    const toml::array* a = n->as_array();
+    if (!a) r.fail(*n, "run.processes", std::string("must be an array of strings, got ") + type_name(*n));
+    bool translation = false;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const std::string key = "run.processes[" + std::to_string(i) + "]";
+      const std::string p = r.string(*a->get(i), key);
+      if (p == "translation") translation = true;
+      else if (p == "rotation") scene.rotation = true;
+      else if (p == "sliding") scene.sliding = true;
+      else
+        r.fail(*a->get(i), key,
+               "unknown process \"" + p + "\" (known: translation, rotation, sliding)");
+    }
+    if (!translation)
+      r.fail(*n, "run.processes", "must include \"translation\": every grain falls first");
+    if (scene.sliding && !scene.rotation)
+      r.fail(*n, "run.processes",
+             "\"sliding\" needs \"rotation\": a grain has the three contacts that define its contact "
+             "plane only after rotating (paper section 11)");
+  }
+  if (const toml::node* n = run->get("friction_angle")) {
+    const double v = r.number(*n, "run.friction_angle");
+    if (!(v > 0.0 && v <= 90.0))
+      r.fail(*n, "run.friction_angle", "must be an angle in degrees in (0, 90], got " + std::to_string(v));
+    scene.friction_angle_deg = v;
+  }
+  if (const toml::node* n = run->get("full_after")) {
+    const auto v = r.integer(*n, "run.full_after");
+    if (v < 1) r.fail(*n, "run.full_after", "must be at least 1, got " + std::to_string(v));
+    scene.full_after = static_cast<std::uint32_t>(v);
+  }
+  if (const toml::node* n = run->get("max_steps")) {
+    const auto v = r.integer(*n, "run.max_steps");
+    if (v < 10 || v > 1000000)
+      r.fail(*n, "run.max_steps", "must be from 10 to 1000000, got " + std::to_string(v));
+    scene.max_steps = static_cast<std::uint32_t>(v);
+  }
+}
+
+void read_boundaries(const SceneReader& r, const toml::table& root, Scene& scene) {
+  const toml::table* b = r.optional_table(root, "boundaries");
+  if (!b) return;
+  r.check_keys(*b, "boundaries.", {"floor", "sides"});
+  if (const toml::node* n = b->get("floor")) {
+    const std::string v = r.string(*n, "boundaries.floor");
+    if (v == "support") scene.floor = FloorMode::support;
+    else if (v == "stop") scene.floor = FloorMode::stop;
+    else r.fail(*n, "boundaries.floor", "must be \"support\" or \"stop\", got \"" + v + "\"");
+  }
+  if (const toml::node* n = b->get("sides")) {
+    const std::string v = r.string(*n, "boundaries.sides");
+    if (v == "stop") scene.sides = SidesMode::stop;
+    else if (v == "wall") scene.sides = SidesMode::wall;
+    else if (v == "periodic") scene.sides = SidesMode::periodic;
+    else r.fail(*n, "boundaries.sides", "must be \"stop\", \"wall\" or \"periodic\", got \"" + v + "\"");
+  }
+}
+
+GrainKind read_grain(const SceneReader& r, const toml::table& g, const std::string& prefix) {
+  GrainKind kind;
+  kind.source_line = static_cast<int>(g.source().begin.line);
+  r.check_keys(g, prefix,
+               {"type", "density", "mass_percent", "fractions", "axis_ratios", "clamp", "roughness"});
+  const toml::node* type = g.get("type");
+  if (!type) r.fail(g, prefix + "type", "missing: quartz, feldspar or mica");
+  kind.type = r.string(*type, prefix + "type");
+  if (!is_known_grain_type(kind.type))
+    r.fail(*type, prefix + "type", "unknown grain type \"" + kind.type + "\" (known: quartz, feldspar, mica)");
+  kind.morphology = morphology_preset(kind.type);
+
+  if (const toml::node* n = g.get("density")) {
+    kind.density = r.number(*n, prefix + "density");
+    if (!(kind.density > 0.0))
+      r.fail(*n, prefix + "density", "must be positive (g/cm3), got " + std::to_string(kind.density));
+  }
+  if (const toml::node* n = g.get("axis_ratios")) {
+    kind.morphology.axis_ratios = r.triple(*n, prefix + "axis_ratios");
+    for (double v : kind.morphology.axis_ratios)
+      if (!(v > 0.0)) r.fail(*n, prefix + "axis_ratios", "every ratio must be positive");
+    const double hi = std::max({kind.morphology.axis_ratios[0], kind.morphology.axis_ratios[1],
+                                kind.morphology.axis_ratios[2]});
+    const double lo = std::min({kind.morphology.axis_ratios[0], kind.morphology.axis_ratios[1],
+                                kind.morphology.axis_ratios[2]});
+    if (hi > 100.0 * lo) r.fail(*n, prefix + "axis_ratios", "flatter than 1:100 is not supported");
+  }
+  if (const toml::node* n = g.get("clamp")) {
+    kind.morphology.clamp = r.triple(*n, prefix + "clamp");
+    for (double v : kind.morphology.clamp)
+      if (!(v > 0.0 && v <= 1.0))
+        r.fail(*n, prefix + "clamp", "every border must be in (0, 1] (fraction of the semi-axis)");
+  }
+  if (const toml::node* n = g.get("roughness")) {
+    kind.morphology.roughness = r.number(*n, prefix + "roughness");
+    if (!(kind.morphology.roughness >= 0.0))
+      r.fail(*n, prefix + "roughness", "must be 0 or positive (fraction of the grain radius)");
+  }
+
+  const toml::node* mass = g.get("mass_percent");
+  const toml::node* custom = g.get("fractions");
+  if (mass && custom)
+    r.fail(*custom, prefix + "fractions", "give either mass_percent (DIN 4022 names) or fractions, not both");
+  if (!mass && !custom)
+    r.fail(g, prefix + "mass_percent", "missing: e.g. mass_percent = { medium_sand = 100.0 }");
+  if (mass) {
+    const toml::table* t = mass->as_table();
+    if (!t) r.fail(*mass, prefix + "mass_percent", std::string("must be a table of DIN 4022 fractions, got ") + type_name(*mass));
+    for (auto&& [k, node] : *t) {
+      const std::string name(k.str());
+      const std::string key = prefix + "mass_percent." + name;
+      SizeFraction f;
+      f.name = name;
+      if (!din4022_fraction(name, f.min_mm, f.max_mm)) {
+        std::string list;
+        for (const auto& a : din4022_fraction_names()) list += (list.empty() ? "" : ", ") + a;
+        r.fail(static_cast<int>(k.source().begin.line), key,
+               "unknown DIN 4022 fraction (known: " + list + ")");
+      }
+      f.mass_percent = r.number(node, key);
+      if (!(f.mass_percent >= 0.0)) r.fail(node, key, "must not be negative");
+      if (f.mass_percent > 0.0) kind.fractions.push_back(f);
+    }
+  } else {
+    const toml::array* a = custom->as_array();
+    if (!a) r.fail(*custom, prefix + "fractions", std::string("must be an array of tables, got ") + type_name(*custom));
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const std::string key = prefix + "fractions[" + std::to_string(i) + "]";
+      const toml::table* t = a->get(i)->as_table();
+      if (!t) r.fail(*a->get(i), key, "must be a table { min = ..., max = ..., mass_percent = ... }");
+      r.check_keys(*t, key + ".", {"min", "max", "mass_percent"});
+      SizeFraction f;
+      for (const char* field : {"min", "max", "mass_percent"})
+        if (!t->get(field)) r.fail(*t, key + "." + field, "missing");
+      f.min_mm = r.number(*t->get("min"), key + ".min");
+      f.max_mm = r.number(*t->get("max"), key + ".max");
+      f.mass_percent = r.number(*t->get("mass_percent"), key + ".mass_percent");
+      if (!(f.min_mm > 0.0)) r.fail(*t->get("min"), key + ".min", "must be a positive size in mm");
+      if (!(f.max_mm >= f.min_mm)) r.fail(*t->get("max"), key + ".max", "must be at least min");
+      if (!(f.mass_percent >= 0.0)) r.fail(*t->get("mass_percent"), key + ".mass_percent", "must not be negative");
+      std::ostringstream name;
+      name << "custom_" << f.min_mm << "-" << f.max_mm;
+      f.name = name.str();
+      if (f.mass_percent > 0.0) kind.fractions.push_back(f);
+    }
+  }
+  return kind;
+}
+
+// Checks that need the grains' shapes: roughness within what the mesh can take, and no grain
+// larger than the box.
+void check_shapes(const SceneReader& r, Scene& scene) {
+  const Icosphere sphere = make_icosphere(scene.refinement);
+  const double box_min = std::min({scene.box_size[0], scene.box_size[1], scene.box_size[2]});
+  for (std::size_t i = 0; i < scene.grains.size(); ++i) {
+    const GrainKind& kind = scene.grains[i];
+    const std::string prefix = "grain[" + std::to_string(i) + "].";
+    const ShapeTemplate shape = make_shape_template(sphere, kind.morphology);
+    if (kind.morphology.roughness > shape.max_roughness) {
+      std::ostringstream what;
+      what << "roughness " << kind.morphology.roughness << " would fold faces of this shape at refinement "
+           << scene.refinement << "; at most " << shape.max_roughness;
+      r.fail(kind.source_line, prefix + "roughness", what.str());
+    }
+    // Largest grain: the top of its largest fraction, scaled like make_prototype does, plus the
+    // roughness that may push nodes outwards.
+    double largest = 0.0;
+    for (const SizeFraction& f : kind.fractions) largest = std::max(largest, f.max_mm);
+    const double diameter =
+        largest / shape.intermediate_extent * shape.max_diameter * (1.0 + kind.morphology.roughness);
+    if (diameter > box_min) {
+      std::ostringstream what;
+      what << "its largest grain (" << largest << " mm sieve size, " << diameter
+           << " mm across) does not fit into the box (smallest side " << box_min << " mm)";
+      r.fail(kind.source_line, prefix + "mass_percent", what.str());
+    }
+  }
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& source_name) {
+  SceneReader r(source_name);
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream msg;
+    msg << source_name << ':' << e.source().begin.line << ':' << e.source().begin.column
+        << ": not valid TOML: " << e.description();
+    throw InputError(msg.str());
+  }
+  Scene scene;
+  scene.source = source_name;
+  r.check_keys(root, "", {"box", "run", "boundaries", "grain"});
+  read_box(r, root, scene);
+  read_run(r, root, scene);
+  read_boundaries(r, root, scene);
+
+  const toml::node* grains = root.get("grain");
+  if (!grains) r.fail(1, "grain", "missing: at least one [[grain]] table");
+  const toml::array* list = grains->as_array();
+  if (!list || !list->is_array_of_tables())
+    r.fail(*grains, "grain", "must be an array of tables: write each grain type as [[grain]]");
+  double total = 0.0;
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    scene.grains.push_back(read_grain(r, *list->get(i)->as_table(), "grain[" + std::to_string(i) + "]."));
+    for (const SizeFraction& f : scene.grains.back().fractions) total += f.mass_percent;
+  }
+  if (std::fabs(total - 100.0) > 0.01) {
+    std::ostringstream what;
+    what << "mass percentages over all grain types sum to " << total << ", not 100 (+-0.01)";
+    r.fail(*grains, "grain[].mass_percent", what.str());
+  }
+  check_shapes(r, scene);
+  return scene;
+}
+
+Scene load_scene(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path.string() + ": cannot read the scene file (" +
+                     (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file") + ")");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string() + ": cannot read the scene file (permission denied?)");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(path.string() + ": cannot read the scene file");
+  return parse_scene(text.str(), path.string());
+}
+
+}  // namespace s3d

@@ -1,0 +1,79 @@
+// Vertical translation of the falling grain (paper sections 8.1, 9, 11 and Appendix A.1-A.2):
+// how far it falls before its first contact with a settled grain or the floor.
+//
+// Preselection, coarse to fine (8.1):
+//  1. a lower bound on the contact height from vertical rays (ray_index.h), and the floor;
+//  2. candidate grains from the finite-volume grid in the column of the falling grain between
+//     that bound and the grain (the cylinder of 8.1 cut down to the part that can still matter),
+//     visited from the highest down so that each contact found prunes the rest;
+//  3. per grain, patches of triangles whose box meets the falling grain's footprint, then
+//     triangles that face the falling grain (normals, 8.1 step 3);
+//  4. the kernels on every remaining feature pair: falling vertices down onto settled triangles,
+//     settled vertices up onto falling triangles, and edges against edges.
+// The largest CG height over all pairs is the contact; the result does not depend on the bound
+// or the visiting order (max is exact), which keeps packs identical across thread counts.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "falling_grain.h"
+#include "finite_volume_grid.h"
+#include "ray_index.h"
+#include "settled_store.h"
+
+namespace s3d {
+
+struct DropResult {
+  double cg_y = -std::numeric_limits<double>::infinity();  // CG height at first contact
+  bool floor = false;            // first contact is the floor
+  std::uint32_t grain = 0;       // else: the settled grain touched (lowest id among equals)
+};
+
+struct DropStats {
+  std::uint64_t drops = 0;
+  std::uint64_t rays = 0, ray_bounds = 0;
+  std::uint64_t candidate_grains = 0, visited_grains = 0;
+  std::uint64_t point_triangle_pairs = 0, triangle_point_pairs = 0, edge_edge_pairs = 0;
+};
+
+class VerticalDrop {
+ public:
+  VerticalDrop(const SettledStore& store, const FiniteVolumeGrid& grid, const RayIndex* rays,
+               double floor_y);
+
+  // Drops the grain from its current height (from above everything when not yet placed).
+  DropResult drop(const FallingGrain& grain);
+
+  const DropStats& stats() const { return stats_; }
+
+ private:
+  void prepare_falling(const FallingGrain& grain);
+  double ray_bound(const FallingGrain& grain, double cap);
+  void gather(const CandidateGrain& c, double best);
+  void evaluate(double cap, double& best, std::uint32_t id, DropResult& result);
+
+  const SettledStore& store_;
+  const FiniteVolumeGrid& grid_;
+  const RayIndex* rays_;
+  double floor_y_;
+  DropStats stats_;
+
+  // Falling grain features facing down, in the drop frame (world x and z, y relative to CG).
+  std::vector<Vec3> fall_vertices_;
+  std::vector<std::pair<Vec3, Vec3>> fall_edges_;
+  std::vector<double> ft_[9];  // falling triangles, TriangleSoA columns
+  Aabb footprint_;             // world x, z of the falling grain
+  double offset_min_y_ = 0.0, offset_max_y_ = 0.0;
+
+  // Settled features of the grain being visited.
+  std::vector<double> st_[9];  // triangles
+  std::vector<double> sv_[3];  // vertices
+  std::vector<double> se_[6];  // edges
+  std::vector<std::uint32_t> vertex_stamp_, edge_stamp_;
+  std::uint32_t stamp_ = 0;
+  std::vector<double> out_;
+  std::vector<CandidateGrain> candidates_;
+};
+
+}  // namespace s3d

@@ -1,0 +1,36 @@
+// Every tolerance the kernels use, named once, with its unit and what it protects.
+//
+// The kernels are exact closed forms evaluated in double precision; the tolerances below only
+// decide the degenerate cases (parallel, vertical, tangent) and make the inside tests inclusive so
+// that a contact exactly on a shared edge or vertex is found by at least one of the neighbouring
+// features instead of slipping between them. Dimensionless values are relative to the feature
+// sizes involved, so they hold for 2 um silt and 2 mm gravel alike.
+#pragma once
+
+namespace s3d::kern {
+
+// Slack on barycentric / segment parameters (dimensionless). A point whose parameters lie within
+// this of the boundary counts as inside: s >= -kParamSlack, s <= 1 + kParamSlack. Protects contacts
+// on shared edges and vertices (s + t = 1, s = 0) from being missed by rounding on both sides.
+// The contact it admits lies at most kParamSlack x edge length outside the feature.
+inline constexpr double kParamSlack = 1e-12;
+
+// Sine of the angle below which two directions count as parallel (dimensionless). Used for
+// horizontally parallel edges (zero determinant of A.17/A.18) and for triangles seen edge-on from
+// above (vertical faces: zero denominator of A.5/A.6). Cramer's rule divides by this determinant,
+// so below it the closed form loses more than 1e-16 / kParallelSine = 1e-6 relative accuracy.
+inline constexpr double kParallelSine = 1e-10;
+
+// Contact tolerance relative to the moving grain's sieve diameter (dimensionless). Features within
+// this distance of the moving grain count as touching it. Rounding in a pose is ~1e-16 relative;
+// 1e-9 leaves six orders of margin and is three below the pack tests' interpenetration limit.
+inline constexpr double kContactRelTol = 1e-9;
+
+// Facing test of preselection and post-selection for vertical motion (dimensionless, the y
+// component of a unit normal). Only settled faces with n_y > kFacingNormalY and falling faces with
+// n_y < -kFacingNormalY can meet head-on; faces within it are vertical and only graze. Skipping a
+// face that tilts by less than this from vertical can let a vertex sink into it by at most
+// kFacingNormalY x the face's height (1e-9 relative), far below the pack tests' 1e-6.
+inline constexpr double kFacingNormalY = 1e-9;
+
+}  // namespace s3d::kern

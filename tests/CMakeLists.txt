@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per layer so ctest can run them side by side on CI's two cores.
+function(settle3d_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ${SETTLE3D_TEST_LIBS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/engine/src)
+  target_compile_options(${name} PRIVATE ${SETTLE3D_WARNINGS} ${SETTLE3D_FP_FLAGS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endfunction()
+
+set(SETTLE3D_TEST_LIBS settle3d_kernels)
+settle3d_test(kernel_tests
+  kernels/vertical_kernels_test.cpp
+)
+
+set(SETTLE3D_TEST_LIBS settle3d_engine Eigen3::Eigen TBB::tbb)
+settle3d_test(engine_tests
+  engine/grain_mesh_test.cpp
+  engine/grain_stream_test.cpp
+)
+
+# Command-line tests run the real binary.
+set(SETTLE3D_TEST_LIBS "")
+settle3d_test(cli_tests
+  cli/bad_input_test.cpp
+)
+add_dependencies(cli_tests settle3d)
+target_compile_definitions(cli_tests PRIVATE SETTLE3D_BINARY="$<TARGET_FILE:settle3d>")

@@ -1,0 +1,149 @@
+// Every bad input is refused before any work with a message naming the file, the line and the key
+// and saying what is wrong, and exit code 2 (issue: scene files, command line).
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "tests/cli/cli_runner.h"
+
+namespace s3d::test {
+namespace {
+
+const std::string kGood = R"([box]
+size = [3.0, 3.0, 3.0]
+
+[run]
+seed = 1
+max_grains = 100000
+refinement = 1
+processes = ["translation"]
+friction_angle = 30.0
+
+[[grain]]
+type = "quartz"
+density = 2.65
+mass_percent = { medium_sand = 100.0 }
+)";
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+struct BadScene {
+  const char* name;
+  std::string text;
+  const char* line;      // ":<line>:" expected in the message, or "" when no line applies
+  const char* key;       // key named in the message
+  const char* what;      // part of the explanation
+};
+
+class BadSceneTest : public ::testing::TestWithParam<BadScene> {};
+
+TEST_P(BadSceneTest, ValidateAndRunRefuseWithLocatedMessage) {
+  const BadScene& c = GetParam();
+  ScratchDir dir(std::string("bad_") + c.name);
+  const auto scene = dir / "scene.toml";
+  write_text(scene, c.text);
+  for (const char* verb : {"validate", "run"}) {
+    std::string args = std::string(verb) + " '" + scene.string() + "'";
+    if (std::string(verb) == "run") args += " -o '" + (dir / "out").string() + "'";
+    const CommandResult r = run_settle3d(args, dir.path());
+    EXPECT_EQ(r.exit_code, 2) << verb << ": " << r.err;
+    EXPECT_NE(r.err.find(scene.string() + c.line), std::string::npos) << verb << ": " << r.err;
+    EXPECT_NE(r.err.find(c.key), std::string::npos) << verb << ": " << r.err;
+    EXPECT_NE(r.err.find(c.what), std::string::npos) << verb << ": " << r.err;
+    // Refused before any work: no output folder was made.
+    EXPECT_FALSE(std::filesystem::exists(dir / "out")) << verb;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Scenes, BadSceneTest,
+    ::testing::Values(
+        BadScene{"unknown_key", replace(kGood, "seed = 1", "sed = 1"), ":5:", "run.sed", "unknown key"},
+        BadScene{"unknown_table", kGood + "\n[analysis]\nx = 1\n", ":16:", "analysis", "unknown key"},
+        BadScene{"unknown_type", replace(kGood, "\"quartz\"", "\"granite\""), ":12:", "grain[0].type",
+                 "unknown grain type \"granite\""},
+        BadScene{"wrong_type", replace(kGood, "refinement = 1", "refinement = \"one\""), ":7:",
+                 "run.refinement", "must be an integer, got a string"},
+        BadScene{"wrong_type_array", replace(kGood, "size = [3.0, 3.0, 3.0]", "size = 3.0"), ":2:",
+                 "box.size", "must be an array of 3 numbers"},
+        BadScene{"zero_size", replace(kGood, "size = [3.0, 3.0, 3.0]", "size = [3.0, 0.0, 3.0]"), ":2:",
+                 "box.size", "must be positive"},
+        BadScene{"negative_density", replace(kGood, "density = 2.65", "density = -2.65"), ":13:",
+                 "grain[0].density", "must be positive"},
+        BadScene{"percent_sum", replace(kGood, "medium_sand = 100.0", "medium_sand = 99.9"), ":11:",
+                 "mass_percent", "sum to 99.9, not 100"},
+        BadScene{"grain_too_large",
+                 replace(replace(kGood, "size = [3.0, 3.0, 3.0]", "size = [1.0, 3.0, 3.0]"),
+                         "medium_sand = 100.0", "coarse_sand = 100.0"),
+                 ":11:", "grain[0]", "does not fit into the box"},
+        BadScene{"refinement_range", replace(kGood, "refinement = 1", "refinement = 6"), ":7:",
+                 "run.refinement", "from 0 (icosahedron) to 5, got 6"},
+        BadScene{"unknown_process", replace(kGood, "[\"translation\"]", "[\"translation\", \"tumbling\"]"),
+                 ":8:", "run.processes[1]", "unknown process \"tumbling\""},
+        BadScene{"unknown_fraction", replace(kGood, "medium_sand", "sand"), ":14:",
+                 "grain[0].mass_percent.sand", "unknown DIN 4022 fraction"},
+        BadScene{"not_toml", "this is = = not toml\n", ":1:", "not valid TOML", ""},
+        BadScene{"empty_file", "", ":1:", "box", "missing"}),
+    [](const ::testing::TestParamInfo<BadScene>& param) { return std::string(param.param.name); });
+
+TEST(BadInput, UnreadableSceneFile) {
+  ScratchDir dir("unreadable");
+  const auto missing = dir / "missing.toml";
+  for (const auto& path : {missing, dir.path()}) {
+    const CommandResult r = run_settle3d("validate '" + path.string() + "'", dir.path());
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(path.string()), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("cannot read"), std::string::npos) << r.err;
+  }
+}
+
+TEST(BadInput, BadCommandLineValues) {
+  ScratchDir dir("cli_values");
+  const auto scene = dir / "scene.toml";
+  write_text(scene, kGood);
+  std::string s = scene.string();  // quoted; built in steps (GCC 12 -Wrestrict false positive)
+  s.insert(0, 1, '\'');
+  s += '\'';
+  const std::string out = " -o '" + (dir / "out").string() + "'";
+  for (const std::string& args : std::vector<std::string>{"run " + s + out + " --threads 0", "run " + s + out + " --max-grains -3",
+                                 "run " + s + out + " --seed abc", "run " + s, "frobnicate",
+                                 "run " + s + out + " --bogus"}) {
+    const CommandResult r = run_settle3d(args, dir.path());
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("error"), std::string::npos) << args << "\n" << r.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
+TEST(BadInput, RefusedRunKeepsEarlierOutput) {
+  ScratchDir dir("keeps_output");
+  std::filesystem::create_directories(dir / "out");
+  write_text(dir / "out" / "report.json", "earlier report\n");
+  const auto scene = dir / "scene.toml";
+  write_text(scene, replace(kGood, "refinement = 1", "refinement = 9"));
+  const CommandResult r =
+      run_settle3d("run '" + scene.string() + "' -o '" + (dir / "out").string() + "'", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(read_text(dir / "out" / "report.json"), "earlier report\n");
+}
+
+TEST(Cli, HelpAndValidateSucceed) {
+  ScratchDir dir("help");
+  const CommandResult help = run_settle3d("--help", dir.path());
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("run"), std::string::npos);
+  EXPECT_NE(help.out.find("validate"), std::string::npos);
+  const auto scene = dir / "scene.toml";
+  write_text(scene, kGood);
+  const CommandResult ok = run_settle3d("validate '" + scene.string() + "'", dir.path());
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_NE(ok.out.find("ok"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace s3d::test
