@@ -16,8 +16,11 @@ option(SETTLE3D_BUILD_BENCH "Build the benchmarks" ON)
 
 # Determinism: no fused multiply-add contraction, no fast-math. The same scene and seed must give
 # the same bytes with any thread count (and, within one binary, with scalar and batched kernels).
+# -fno-math-errno and -fno-trapping-math change no result (IEEE rounding stays as written); they
+# only let the compiler vectorise the branch-free batched kernels (sqrt without errno, selects
+# over comparisons).
 set(SETTLE3D_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local)
-set(SETTLE3D_FP_FLAGS -ffp-contract=off -fno-fast-math)
+set(SETTLE3D_FP_FLAGS -ffp-contract=off -fno-fast-math -fno-math-errno -fno-trapping-math)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)

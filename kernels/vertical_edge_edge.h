@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 
 #include "kernels/tolerances.h"
 #include "kernels/vec3.h"
@@ -110,21 +111,26 @@ inline VerticalEdgeEdgeHit vertical_edge_edge(Vec3 m0, Vec3 m1, Vec3 n0, Vec3 n1
   const Vec3 m10 = m1 - m0;
   const Vec3 n10 = n1 - n0;
   const double det = cross_xz(m10, n10);
-  const double lm = std::sqrt(m10.x * m10.x + m10.z * m10.z);
-  const double ln = std::sqrt(n10.x * n10.x + n10.z * n10.z);
-  if (!(std::fabs(det) > kParallelSine * lm * ln) || lm == 0.0 || ln == 0.0) {
+  // |det| = |m10_xz| |n10_xz| sin(angle); compared squared to spare two square roots per pair.
+  const double lm2 = m10.x * m10.x + m10.z * m10.z;
+  const double ln2 = n10.x * n10.x + n10.z * n10.z;
+  if (!(det * det > (kParallelSine * kParallelSine) * (lm2 * ln2))) {
     const double lateral_tol = kParallelSine * (norm(m10) + norm(n10));
     return detail::vertical_edge_edge_parallel(m0, m10, n0, n10, lateral_tol);
   }
   VerticalEdgeEdgeHit hit;
   const Vec3 d = n0 - m0;
-  const double s = cross_xz(d, n10) / det;  // A.17
-  const double t = cross_xz(d, m10) / det;  // A.18
-  if (s < -kParamSlack || s > 1.0 + kParamSlack || t < -kParamSlack || t > 1.0 + kParamSlack)
-    return hit;
-  hit.s = s;
-  hit.t = t;
-  hit.shift = (n0.y + t * n10.y) - (m0.y + s * m10.y);  // A.19-A.21 (signed)
+  // A.17 and A.18 as numerators over det; the range tests are multiplied through by |det| so
+  // that a miss costs no division (the batched twin uses the same expressions).
+  const double s_num = cross_xz(d, n10), t_num = cross_xz(d, m10);
+  const double sign = det > 0.0 ? 1.0 : -1.0, abs_det = sign * det;
+  const double sa = sign * s_num, ta = sign * t_num;
+  const double lo = -kParamSlack * abs_det, hi = (1.0 + kParamSlack) * abs_det;
+  if (sa < lo || sa > hi || ta < lo || ta > hi) return hit;
+  hit.s = s_num / det;
+  hit.t = t_num / det;
+  // A.19-A.21, signed: y on n0-n1 minus y on m0-m1 at the crossing.
+  hit.shift = (n0.y - m0.y) + (t_num * n10.y - s_num * m10.y) / det;
   return hit;
 }
 
@@ -134,39 +140,36 @@ struct SegmentSoA {
   const double *x0, *y0, *z0, *x1, *y1, *z1;
 };
 
-// Batched twin: one moving segment against n fixed segments. The regular (non-parallel) case is
-// branch-free; the rare parallel lanes are finished by the scalar fallback in a second pass, so the
-// result equals the scalar form exactly.
+// Batched twin: one moving segment against n fixed segments, in two passes. The first is
+// branch-free and vectorises: it applies the scalar form's own miss tests (same expressions, so
+// the same verdicts) and writes kNoShift for clear misses and a quiet-NaN marker for every other
+// lane. The second finishes the marked lanes (hits, and the rare parallel cases) with the scalar
+// form. Most pairs that survive preselection still miss, so the divisions are only paid for
+// hits; the result equals the scalar form bit for bit and no NaN is ever returned.
 inline void vertical_edge_edge_batch(Vec3 m0, Vec3 m1, const SegmentSoA& seg, std::size_t n,
                                      double* out) {
-  const double m10x = m1.x - m0.x, m10y = m1.y - m0.y, m10z = m1.z - m0.z;
-  const double lm = std::sqrt(m10x * m10x + m10z * m10z);
-  bool any_parallel = false;
+  const double m10x = m1.x - m0.x, m10z = m1.z - m0.z;
+  const double lm2 = m10x * m10x + m10z * m10z;
+  const double marker = std::numeric_limits<double>::quiet_NaN();
+  // Local copies of the column pointers, so the compiler need not reload them per lane.
+  const double *x0 = seg.x0, *y0 = seg.y0, *z0 = seg.z0, *x1 = seg.x1, *y1 = seg.y1, *z1 = seg.z1;
   for (std::size_t i = 0; i < n; ++i) {
-    const double n10x = seg.x1[i] - seg.x0[i], n10y = seg.y1[i] - seg.y0[i],
-                 n10z = seg.z1[i] - seg.z0[i];
+    const double n10x = x1[i] - x0[i], n10z = z1[i] - z0[i];
     const double det = m10x * n10z - m10z * n10x;
-    const double ln = std::sqrt(n10x * n10x + n10z * n10z);
-    const bool regular = std::fabs(det) > kParallelSine * lm * ln && lm != 0.0 && ln != 0.0;
-    any_parallel |= !regular;
-    const double safe_det = regular ? det : 1.0;
-    const double dx = seg.x0[i] - m0.x, dz = seg.z0[i] - m0.z;
-    const double s = (dx * n10z - dz * n10x) / safe_det;
-    const double t = (dx * m10z - dz * m10x) / safe_det;
-    const bool inside = regular && s >= -kParamSlack && s <= 1.0 + kParamSlack &&
-                        t >= -kParamSlack && t <= 1.0 + kParamSlack;
-    const double shift = (seg.y0[i] + t * n10y) - (m0.y + s * m10y);
-    out[i] = inside ? shift : kNoShift;
+    const double ln2 = n10x * n10x + n10z * n10z;
+    const bool regular = det * det > (kParallelSine * kParallelSine) * (lm2 * ln2);
+    const double dx = x0[i] - m0.x, dz = z0[i] - m0.z;
+    const double s_num = dx * n10z - dz * n10x, t_num = dx * m10z - dz * m10x;
+    const double sign = det > 0.0 ? 1.0 : -1.0, abs_det = sign * det;
+    const double sa = sign * s_num, ta = sign * t_num;
+    const double lo = -kParamSlack * abs_det, hi = (1.0 + kParamSlack) * abs_det;
+    // Bitwise | and & (not || and &&): no short-circuit branches.
+    const bool miss = regular & ((sa < lo) | (sa > hi) | (ta < lo) | (ta > hi));
+    out[i] = miss ? kNoShift : marker;
   }
-  if (!any_parallel) return;
   for (std::size_t i = 0; i < n; ++i) {
-    const double n10x = seg.x1[i] - seg.x0[i], n10z = seg.z1[i] - seg.z0[i];
-    const double det = m10x * n10z - m10z * n10x;
-    const double ln = std::sqrt(n10x * n10x + n10z * n10z);
-    if (std::fabs(det) > kParallelSine * lm * ln && lm != 0.0 && ln != 0.0) continue;
-    out[i] = vertical_edge_edge(m0, m1, {seg.x0[i], seg.y0[i], seg.z0[i]},
-                                {seg.x1[i], seg.y1[i], seg.z1[i]})
-                 .shift;
+    if (!std::isnan(out[i])) continue;
+    out[i] = vertical_edge_edge(m0, m1, {x0[i], y0[i], z0[i]}, {x1[i], y1[i], z1[i]}).shift;
   }
 }
 

@@ -43,12 +43,17 @@ inline VerticalPointTriangleHit vertical_point_triangle(Vec3 p, Vec3 n0, Vec3 n1
   // and (unlike the sine of the angle at n0) the same verdict for every order of the corners.
   if (!(std::fabs(det) > kParallelSine * (norm2(n10) + norm2(n20)))) return hit;
   const Vec3 d = p - n0;
-  const double s = cross_xz(d, n20) / det;  // A.5
-  const double t = cross_xz(n10, d) / det;  // A.6
-  if (s < -kParamSlack || t < -kParamSlack || s + t > 1.0 + kParamSlack) return hit;
-  hit.s = s;
-  hit.t = t;
-  hit.shift = (n0.y + s * n10.y + t * n20.y) - p.y;  // A.7, A.8 (signed)
+  // A.5 and A.6 as numerators over det; the inside tests are multiplied through by |det| so that
+  // a miss costs no division (the batched twin uses the same expressions).
+  const double s_num = cross_xz(d, n20), t_num = cross_xz(n10, d);
+  const double sign = det > 0.0 ? 1.0 : -1.0, abs_det = sign * det;
+  const double sa = sign * s_num, ta = sign * t_num;
+  if (sa < -kParamSlack * abs_det || ta < -kParamSlack * abs_det ||
+      sa + ta > (1.0 + kParamSlack) * abs_det)
+    return hit;
+  hit.s = s_num / det;
+  hit.t = t_num / det;
+  hit.shift = (n0.y - p.y) + (s_num * n10.y + t_num * n20.y) / det;  // A.7, A.8 (signed)
   return hit;
 }
 
@@ -58,27 +63,35 @@ struct TriangleSoA {
 };
 
 // Batched twin: the shift of one point onto each of n triangles, written to out[i] (kNoShift for
-// no hit). Branch-free so the compiler can vectorise it; lanes that fail a test get kNoShift by a
-// select, not by an early return. Must agree bit for bit with the scalar form (tests check it).
+// no hit). Two passes, as in vertical_edge_edge_batch: a branch-free, vectorised pass applies the
+// scalar form's miss tests (same expressions, same verdicts) and marks the rest with a quiet NaN;
+// the scalar form then finishes the marked lanes. Equal to the scalar form bit for bit.
 inline void vertical_point_triangle_batch(Vec3 p, const TriangleSoA& tri, std::size_t n,
                                           double* out) {
+  const double marker = std::numeric_limits<double>::quiet_NaN();
+  const double *x0 = tri.x0, *y0 = tri.y0, *z0 = tri.z0, *x1 = tri.x1, *y1 = tri.y1, *z1 = tri.z1,
+               *x2 = tri.x2, *y2 = tri.y2, *z2 = tri.z2;
   for (std::size_t i = 0; i < n; ++i) {
-    const double n10x = tri.x1[i] - tri.x0[i], n10y = tri.y1[i] - tri.y0[i],
-                 n10z = tri.z1[i] - tri.z0[i];
-    const double n20x = tri.x2[i] - tri.x0[i], n20y = tri.y2[i] - tri.y0[i],
-                 n20z = tri.z2[i] - tri.z0[i];
+    const double n10x = x1[i] - x0[i], n10y = y1[i] - y0[i], n10z = z1[i] - z0[i];
+    const double n20x = x2[i] - x0[i], n20y = y2[i] - y0[i], n20z = z2[i] - z0[i];
     const double det = n10x * n20z - n10z * n20x;
     const double len2 = (n10x * n10x + n10y * n10y + n10z * n10z) +
                         (n20x * n20x + n20y * n20y + n20z * n20z);
-    const double dx = p.x - tri.x0[i], dz = p.z - tri.z0[i];
-    const bool regular = std::fabs(det) > kParallelSine * len2;
-    const double safe_det = regular ? det : 1.0;
-    const double s = (dx * n20z - dz * n20x) / safe_det;
-    const double t = (n10x * dz - n10z * dx) / safe_det;
-    const bool inside = regular && s >= -kParamSlack && t >= -kParamSlack &&
-                        s + t <= 1.0 + kParamSlack;
-    const double shift = (tri.y0[i] + s * n10y + t * n20y) - p.y;
-    out[i] = inside ? shift : kNoShift;
+    const bool degenerate = !(std::fabs(det) > kParallelSine * len2);
+    const double dx = p.x - x0[i], dz = p.z - z0[i];
+    const double s_num = dx * n20z - dz * n20x, t_num = n10x * dz - n10z * dx;
+    const double sign = det > 0.0 ? 1.0 : -1.0, abs_det = sign * det;
+    const double sa = sign * s_num, ta = sign * t_num;
+    // Bitwise | (not ||): no short-circuit branches, so the loop vectorises.
+    const bool miss = degenerate | (sa < -kParamSlack * abs_det) | (ta < -kParamSlack * abs_det) |
+                      (sa + ta > (1.0 + kParamSlack) * abs_det);
+    out[i] = miss ? kNoShift : marker;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isnan(out[i])) continue;
+    out[i] = vertical_point_triangle(p, {x0[i], y0[i], z0[i]}, {x1[i], y1[i], z1[i]},
+                                     {x2[i], y2[i], z2[i]})
+                 .shift;
   }
 }
 

@@ -19,6 +19,7 @@ set(SETTLE3D_TEST_LIBS settle3d_engine Eigen3::Eigen TBB::tbb)
 settle3d_test(engine_tests
   engine/grain_mesh_test.cpp
   engine/grain_stream_test.cpp
+  engine/analysis_test.cpp
 )
 
 # Command-line tests run the real binary.

@@ -1,5 +1,7 @@
 #include "box_clip.h"
 
+#include <algorithm>
+
 #include "kernels/halfspace_clip.h"
 
 namespace s3d {
@@ -59,8 +61,11 @@ InsideMeasure measure_inside_box(std::span<const Vec3> vertices,
     clip_soup(soup, p.n, p.d, next);
     soup.swap(next);
   }
-  // Divergence theorem against the box centre (small terms, little cancellation).
-  const Vec3 ref = 0.5 * (box.lo + box.hi);
+  // Divergence theorem against the centre of the clipped grain's box: the terms stay of the
+  // grain's size however large the box is, so there is little cancellation.
+  const Vec3 lo{std::max(bounds.lo.x, box.lo.x), std::max(bounds.lo.y, box.lo.y), std::max(bounds.lo.z, box.lo.z)};
+  const Vec3 hi{std::min(bounds.hi.x, box.hi.x), std::min(bounds.hi.y, box.hi.y), std::min(bounds.hi.z, box.hi.z)};
+  const Vec3 ref = 0.5 * (lo + hi);
   double six_volume = 0.0, double_area = 0.0;
   for (const SoupTriangle& t : soup) {
     const Vec3 a = t.v[0] - ref, b = t.v[1] - ref, c = t.v[2] - ref;
