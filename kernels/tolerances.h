@@ -26,11 +26,31 @@ inline constexpr double kParallelSine = 1e-10;
 // 1e-9 leaves six orders of margin and is three below the pack tests' interpenetration limit.
 inline constexpr double kContactRelTol = 1e-9;
 
+// Contacts closer together than this, relative to the moving grain's sieve diameter, are one
+// touching spot (a vertex on a face is found as the vertex-face pair and again through the
+// vertex's edges). Far above kContactRelTol, far below any feature size (1e-3 at refinement 5).
+inline constexpr double kContactMergeRel = 1e-6;
+
 // Facing test of preselection and post-selection for vertical motion (dimensionless, the y
 // component of a unit normal). Only settled faces with n_y > kFacingNormalY and falling faces with
 // n_y < -kFacingNormalY can meet head-on; faces within it are vertical and only graze. Skipping a
 // face that tilts by less than this from vertical can let a vertex sink into it by at most
 // kFacingNormalY x the face's height (1e-9 relative), far below the pack tests' 1e-6.
 inline constexpr double kFacingNormalY = 1e-9;
+
+// A support whose normal turns with the grain (a settled vertex on a face of the grain) stops
+// bearing when that normal turns past horizontal. The turn is carried on until the normal's y
+// component reaches -kReleaseNormalY (dimensionless), so that the fall that follows sees the face
+// clearly turned away (not within kFacingNormalY of vertical, where it could count either way).
+inline constexpr double kReleaseNormalY = 1e-6;
+
+// Rotation kernels (rotation_contact.h).
+// A meeting angle computed this far below zero (rad) is a contact that exists now, up to
+// rounding, not one almost a full turn ahead: it is taken as 0.
+inline constexpr double kAngleSlack = 1e-12;
+// Shadow rule (section 10): a moving feature only hits a surface it moves into, v . n below
+// -kApproachSine |v| |n|. Grazing motion (within 1e-12 of tangent) cannot interpenetrate and does
+// not stop a rotation.
+inline constexpr double kApproachSine = 1e-12;
 
 }  // namespace s3d::kern

@@ -26,6 +26,21 @@ settle3d_test(engine_tests
 set(SETTLE3D_TEST_LIBS "")
 settle3d_test(cli_tests
   cli/bad_input_test.cpp
+  cli/determinism_test.cpp
 )
 add_dependencies(cli_tests settle3d)
-target_compile_definitions(cli_tests PRIVATE SETTLE3D_BINARY="$<TARGET_FILE:settle3d>")
+target_compile_definitions(cli_tests PRIVATE SETTLE3D_BINARY="$<TARGET_FILE:settle3d>"
+                                             SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")
+
+# The independent reference checker's own tests.
+set(SETTLE3D_TEST_LIBS settle3d_engine)
+settle3d_test(reference_tests
+  reference/pack_checker_test.cpp
+)
+
+# Packs judged from their geometry by the reference checker.
+set(SETTLE3D_TEST_LIBS settle3d_engine)
+settle3d_test(pack_tests
+  pack/translation_pack_test.cpp
+)
+target_compile_definitions(pack_tests PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")

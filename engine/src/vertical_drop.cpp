@@ -89,6 +89,7 @@ void VerticalDrop::gather(const CandidateGrain& c, double best) {
   for (auto& col : st_) col.clear();
   for (auto& col : sv_) col.clear();
   for (auto& col : se_) col.clear();
+  se_out_.clear();
   ++stamp_;
   const Topology& topo = store_.topology();
   const std::uint32_t g = c.id;
@@ -139,11 +140,23 @@ void VerticalDrop::gather(const CandidateGrain& c, double best) {
             se_[3].push_back(e1.x);
             se_[4].push_back(e1.y);
             se_[5].push_back(e1.z);
+            se_out_.push_back(store_.normal(g, topo.edges[e].tri[0]) + store_.normal(g, topo.edges[e].tri[1]));
           }
         }
       }
     }
   }
+}
+
+// Falling (along -y) moves two touching edges into each other when the normal across them,
+// oriented out of the settled solid, points up. Parallel edges: the settled solid's outward
+// direction across its edge stands in for that normal.
+bool VerticalDrop::edges_approach(Vec3 m10, Vec3 n10, Vec3 outward) {
+  Vec3 d = kern::cross(m10, n10);
+  if (!(kern::norm(d) > kern::kParallelSine * kern::norm(m10) * kern::norm(n10)))
+    d = outward - (kern::dot(outward, n10) / kern::norm2(n10)) * n10;
+  if (kern::dot(d, outward) < 0.0) d = -1.0 * d;
+  return d.y > kern::kApproachSine * kern::norm(d);
 }
 
 void VerticalDrop::evaluate(double cap, double& best, std::uint32_t id, DropResult& result) {
@@ -192,7 +205,11 @@ void VerticalDrop::evaluate(double cap, double& best, std::uint32_t id, DropResu
     out_.resize(ne);
     for (const auto& [m0, m1] : fall_edges_) {
       kern::vertical_edge_edge_batch(m0, m1, seg, ne, out_.data());
-      for (std::size_t i = 0; i < ne; ++i) take(out_[i]);
+      for (std::size_t i = 0; i < ne; ++i) {
+        if (out_[i] == kNoShift || !(out_[i] <= cap && out_[i] >= best)) continue;
+        const Vec3 n10{se_[3][i] - se_[0][i], se_[4][i] - se_[1][i], se_[5][i] - se_[2][i]};
+        if (edges_approach(m1 - m0, n10, se_out_[i])) take(out_[i]);
+      }
     }
     stats_.edge_edge_pairs += ne * fall_edges_.size();
   }

@@ -10,6 +10,11 @@
 //     triangles that face the falling grain (normals, 8.1 step 3);
 //  4. the kernels on every remaining feature pair: falling vertices down onto settled triangles,
 //     settled vertices up onto falling triangles, and edges against edges.
+// Post-selection (section 10): a vertex-face pair counts when the face looks up (settled) or down
+// (falling). An edge-edge pair counts only when falling moves the edges into each other: the
+// normal across both edges, oriented out of the settled solid, must point up. Two edges of faces
+// that each face the right way can still cross so that falling separates them (a grain leaning
+// on a ridge below the settled grain's equator).
 // The largest CG height over all pairs is the contact; the result does not depend on the bound
 // or the visiting order (max is exact), which keeps packs identical across thread counts.
 #pragma once
@@ -52,6 +57,7 @@ class VerticalDrop {
   double ray_bound(const FallingGrain& grain, double cap);
   void gather(const CandidateGrain& c, double best);
   void evaluate(double cap, double& best, std::uint32_t id, DropResult& result);
+  static bool edges_approach(Vec3 m10, Vec3 n10, Vec3 outward);
 
   const SettledStore& store_;
   const FiniteVolumeGrid& grid_;
@@ -70,6 +76,7 @@ class VerticalDrop {
   std::vector<double> st_[9];  // triangles
   std::vector<double> sv_[3];  // vertices
   std::vector<double> se_[6];  // edges
+  std::vector<Vec3> se_out_;   // per edge: outward direction of the settled solid there
   std::vector<std::uint32_t> vertex_stamp_, edge_stamp_;
   std::uint32_t stamp_ = 0;
   std::vector<double> out_;

@@ -18,7 +18,8 @@
 //     differences, so nothing is rounded before the products). Each product is made exact as four
 //     doubles (TwoProduct via std::fma, twice) and all of them are summed with Grow-Expansion,
 //     which keeps the running sum an exact nonoverlapping expansion. The sign of such an expansion
-//     is the sign of its largest-magnitude component.
+//     is the sign of its largest-magnitude component. (orient3d first tries a cheaper exact form
+//     when the coordinate differences happen to be exact; see orient3d_exact.)
 //
 // Preconditions (those of Shewchuk's analysis): IEEE double, round to nearest, no intermediate
 // overflow or underflow. This holds when every coordinate is zero or of magnitude within
@@ -188,17 +189,40 @@ inline int orient2d(double au, double av, double bu, double bv, double cu, doubl
 // Sign of the triple product (b - a) . ((c - a) x (d - a)) = ((b - a) x (c - a)) . (d - a):
 // +1 if d lies on the side of plane (a, b, c) that the normal of the counterclockwise triangle
 // a -> b -> c points to (for an outward-oriented mesh face: outside), -1 on the other side, 0 if
-// the four points are coplanar. Exact, no filter. Public so the tests can compare it with the
-// filtered form.
+// the four points are coplanar.
 //
-// The triple product equals -det of the 4x4 matrix with rows (p, 1); expanding that along its
-// column of ones gives det3(b,c,d) - det3(a,c,d) + det3(a,b,d) - det3(a,b,c), 24 products.
-inline int orient3d_exact(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+// orient3d_raw_products: the triple product equals -det of the 4x4 matrix with rows (p, 1);
+// expanding that along its column of ones gives det3(b,c,d) - det3(a,c,d) + det3(a,b,d) -
+// det3(a,b,c), 24 products of raw coordinates, all exact. Always applicable, but its 96-term sum
+// costs a few microseconds.
+inline int orient3d_raw_products(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   detail::Expansion<100> sum;  // 24 products x 4 components = 96 doubles at most
   detail::add_det3(sum, 1.0, b, c, d);
   detail::add_det3(sum, -1.0, a, c, d);
   detail::add_det3(sum, 1.0, a, b, d);
   detail::add_det3(sum, -1.0, a, b, c);
+  return sum.sign();
+}
+
+// Exact, no filter. Why two paths: the inputs that reach the exact stage are nearly coplanar
+// points, which in a pack are nearby points (a contact), and the differences of nearby doubles
+// are usually computed without rounding (Sterbenz). When TwoSum proves all nine differences to d
+// exact, the 3x3 determinant of the differences IS the exact triple product (up to sign) and
+// needs only 6 products (24 components); otherwise the raw-product expansion is used. Public so
+// the tests can compare both with the filtered form.
+inline int orient3d_exact(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+  const Vec3* const rows[3] = {&a, &b, &c};
+  Vec3 diff[3];
+  for (int i = 0; i < 3; ++i) {
+    double tail_x, tail_y, tail_z;
+    detail::two_sum(rows[i]->x, -d.x, diff[i].x, tail_x);
+    detail::two_sum(rows[i]->y, -d.y, diff[i].y, tail_y);
+    detail::two_sum(rows[i]->z, -d.z, diff[i].z, tail_z);
+    if (tail_x != 0.0 || tail_y != 0.0 || tail_z != 0.0) return orient3d_raw_products(a, b, c, d);
+  }
+  // (b - a) . ((c - a) x (d - a)) = -det[a - d; b - d; c - d].
+  detail::Expansion<28> sum;
+  detail::add_det3(sum, -1.0, diff[0], diff[1], diff[2]);
   return sum.sign();
 }
 

@@ -11,8 +11,9 @@
 //    shrunk about its own solid centroid so that no surface point moves inward by more than
 //    rel_depth x its diameter; the shrunk surfaces must then not share a single point (exact
 //    test), and neither shrunk grain may lie inside the other. Grains that merely touch pass
-//    with any rel_depth > 0; grains that overlap deeper than about rel_depth x (D_a + D_b) at
-//    their outermost points fail (less along faces close to the centroid, see shrink_factor).
+//    with any allowed rel_depth (>= 1e-12); grains that overlap deeper than about
+//    rel_depth x (D_a + D_b) at their outermost points fail (less along faces close to the
+//    centroid, see shrink_factor).
 //  - check_resting: every grain touches something (another grain, the floor or, without
 //    periodic sides, a side wall) within tol_rel x its diameter; reports which, where, and the
 //    nearest grain for messages. With cg_inside_support a test can then ask whether a grain's
@@ -30,7 +31,9 @@
 //
 // Cost: a sweep-and-prune over grain bounds (x-sorted), then per candidate pair a second sweep
 // over the triangle bounds near the overlap of the two grains; only triangle pairs whose bounds
-// overlap reach the exact test. See the report of the test file for measured times.
+// overlap reach the exact test. Measured on ~2,000 grains of 80 triangles (PackCheckerCost in
+// pack_checker_test.cpp, -O2, one core): check_interpenetration under 0.1 s, check_resting
+// 0.2-0.5 s.
 #pragma once
 
 #include <algorithm>
@@ -71,10 +74,10 @@ struct GrainPair {
 
 struct PackCheck {
   std::size_t offending_pairs = 0;
-  std::vector<GrainPair> first;             // the first kMaxReportedPairs offenders, for messages
-  std::vector<std::uint32_t> bad_meshes;    // enclosed volume <= 0: inside-out or open mesh
-  std::size_t grain_pairs_tested = 0;       // pairs whose bounds overlapped
-  std::size_t triangle_pairs_tested = 0;    // exact triangle-triangle tests run
+  std::vector<GrainPair> first;           // the first kMaxReportedPairs offenders, for messages
+  std::vector<std::uint32_t> bad_meshes;  // enclosed volume <= 0: inside-out or open mesh
+  std::size_t grain_pairs_tested = 0;     // pairs whose bounds overlapped
+  std::size_t triangle_pairs_tested = 0;  // exact triangle-triangle tests run
   bool ok() const { return offending_pairs == 0 && bad_meshes.empty(); }
   std::string message() const;
 };
@@ -85,10 +88,10 @@ enum class ContactKind { grain, floor, wall };
 enum Wall : int { kWallXLow = 0, kWallXHigh = 1, kWallZLow = 2, kWallZHigh = 3 };
 
 struct ContactPoint {
-  Vec3 point;                  // in the grain's own frame (not the neighbour's periodic image)
+  Vec3 point;  // in the grain's own frame (not the neighbour's periodic image)
   ContactKind kind = ContactKind::grain;
   std::uint32_t other = kNoGrain;  // grain id for kind == grain; a Wall for kind == wall
-  double gap = 0.0;            // distance behind this point (0 when the surfaces intersect)
+  double gap = 0.0;                // distance behind this point (0 when the surfaces intersect)
 };
 
 struct GrainContacts {
@@ -99,8 +102,9 @@ struct GrainContacts {
   // Distance from the wall inward to the grain's extreme vertex (negative: through the wall);
   // +infinity with periodic sides.
   std::array<double, 4> wall_gap{};
-  // Nearest other grain (or periodic image): exact triangle-mesh distance when it is within the
-  // search radius (check_resting's search_rel x diameter), otherwise +infinity / kNoGrain.
+  // Nearest other grain (or periodic image): the exact mesh-to-mesh distance (up to double
+  // rounding) whenever that is within the search radius (check_resting's search_rel x diameter),
+  // otherwise +infinity / kNoGrain.
   double nearest_grain_gap = std::numeric_limits<double>::infinity();
   std::uint32_t nearest_grain = kNoGrain;
 
@@ -124,9 +128,9 @@ struct GrainContacts {
 };
 
 struct ContactCheck {
-  std::vector<GrainContacts> grains;          // indexed by grain id
-  std::size_t untouched = 0;                  // grains touching nothing within tolerance
-  std::vector<std::uint32_t> first_untouched; // the first kMaxReportedPairs of them
+  std::vector<GrainContacts> grains;           // indexed by grain id
+  std::size_t untouched = 0;                   // grains touching nothing within tolerance
+  std::vector<std::uint32_t> first_untouched;  // the first kMaxReportedPairs of them
   bool ok() const { return untouched == 0; }
   std::string message() const;
 };
@@ -154,8 +158,8 @@ struct Box3 {
   Box3 shifted(const Vec3& d) const { return {lo + d, hi + d}; }
   Box3 grown(double r) const { return {lo - Vec3{r, r, r}, hi + Vec3{r, r, r}}; }
   bool contains(const Box3& b) const {
-    return lo.x <= b.lo.x && lo.y <= b.lo.y && lo.z <= b.lo.z && b.hi.x <= hi.x &&
-           b.hi.y <= hi.y && b.hi.z <= hi.z;
+    return lo.x <= b.lo.x && lo.y <= b.lo.y && lo.z <= b.lo.z && b.hi.x <= hi.x && b.hi.y <= hi.y &&
+           b.hi.z <= hi.z;
   }
 };
 
@@ -256,8 +260,8 @@ inline double winding_number(const Vec3& p, const std::vector<Vec3>& v,
     const Vec3 a = v[t[0]] + offset - p, b = v[t[1]] + offset - p, c = v[t[2]] + offset - p;
     const double la = kern::norm(a), lb = kern::norm(b), lc = kern::norm(c);
     const double det = kern::dot(a, kern::cross(b, c));
-    const double den = la * lb * lc + kern::dot(a, b) * lc + kern::dot(b, c) * la +
-                       kern::dot(c, a) * lb;
+    const double den =
+        la * lb * lc + kern::dot(a, b) * lc + kern::dot(b, c) * la + kern::dot(c, a) * lb;
     total += 2.0 * std::atan2(det, den);
   }
   return total / (4.0 * std::numbers::pi);
@@ -308,6 +312,9 @@ struct Grain {
 inline std::vector<Grain> load_grains(const Pack& pack, double scale) {
   const std::size_t n = pack.grains.size();
   const std::size_t nv = pack.vertices_per_grain;
+  if (n > 0 && (nv == 0 || pack.triangles.empty())) {
+    throw std::invalid_argument("pack_checker: grains without vertices or triangles");
+  }
   if (pack.vertices.size() != 3 * nv * n) {
     throw std::invalid_argument("pack_checker: vertices.size() != 3 x vertices_per_grain x grains");
   }
@@ -412,11 +419,13 @@ void candidate_pairs(const std::vector<Grain>& grains, const std::vector<Image>&
 // check_interpenetration
 // ---------------------------------------------------------------------------------------------
 
-// rel_depth in (0, 0.5): tolerated inward move of each grain's surface, as a fraction of its
-// diameter (see shrink_factor).
+// rel_depth in [1e-12, 0.5): tolerated inward move of each grain's surface, as a fraction of its
+// diameter (see shrink_factor). The lower limit keeps the shrinkage well above the rounding of
+// coordinates (a 0.1 mm grain 10 mm from the origin: 1e-13 mm against ~1e-15 mm), without which
+// exactly touching grains could not be told from overlapping ones.
 inline PackCheck check_interpenetration(const Pack& pack, double rel_depth) {
-  if (!(rel_depth > 0.0 && rel_depth < 0.5)) {
-    throw std::invalid_argument("check_interpenetration: rel_depth must be in (0, 0.5)");
+  if (!(rel_depth >= 1e-12 && rel_depth < 0.5)) {
+    throw std::invalid_argument("check_interpenetration: rel_depth must be in [1e-12, 0.5)");
   }
   using namespace pack_detail;
   PackCheck out;
@@ -431,19 +440,34 @@ inline PackCheck check_interpenetration(const Pack& pack, double rel_depth) {
   std::vector<Box3> ba, bb;
   auto interpenetrate = [&](const Grain& a, const Grain& b, const Vec3& off) {
     // Only triangles inside the overlap of the two grain bounds can meet.
+    // Only triangles inside the overlap of the two grain bounds can meet; one more round against
+    // the bounds of the triangles found on the other side tightens that for oblique contacts.
     const Box3 bbox = b.box.shifted(off);
     const Box3 region = intersection(a.box, bbox);
     la.clear(), lb.clear(), ba.clear(), bb.clear();
+    Box3 near_a, near_b;
     for (std::uint32_t t = 0; t < tris.size(); ++t) {
-      if (overlap(a.tri[t], region)) la.push_back(t), ba.push_back(a.tri[t]);
+      if (overlap(a.tri[t], region)) la.push_back(t), near_a.add(a.tri[t]);
       const Box3 tb = b.tri[t].shifted(off);
-      if (overlap(tb, region)) lb.push_back(t), bb.push_back(tb);
+      if (overlap(tb, region)) lb.push_back(t), near_b.add(tb);
     }
+    const Box3 tight = intersection(near_a, near_b);
+    std::size_t keep = 0;
+    for (const std::uint32_t t : la) {
+      if (overlap(a.tri[t], tight)) la[keep++] = t, ba.push_back(a.tri[t]);
+    }
+    la.resize(keep);
+    keep = 0;
+    for (const std::uint32_t t : lb) {
+      const Box3 tb = b.tri[t].shifted(off);
+      if (overlap(tb, tight)) lb[keep++] = t, bb.push_back(tb);
+    }
+    lb.resize(keep);
     bool crossing = false;
     sweep_cross(ba, bb, [&](std::uint32_t i, std::uint32_t j) {
       ++out.triangle_pairs_tested;
-      crossing = triangles_intersect(triangle_of(a, tris[la[i]], {}),
-                                     triangle_of(b, tris[lb[j]], off));
+      crossing =
+          triangles_intersect(triangle_of(a, tris[la[i]], {}), triangle_of(b, tris[lb[j]], off));
       return !crossing;
     });
     if (crossing) return true;
@@ -474,6 +498,19 @@ inline PackCheck check_interpenetration(const Pack& pack, double rel_depth) {
 // ---------------------------------------------------------------------------------------------
 
 namespace pack_detail {
+
+// A lower bound of the distance between two triangles (up to rounding): how far one lies
+// entirely on one side of the other's plane, the larger of the two ways round; 0 or negative
+// when neither plane separates them.
+inline double plane_separation(const Triangle& s, const Triangle& t) {
+  auto one_way = [](const Triangle& p, const Triangle& q) {
+    const Vec3 n = kern::normalized(kern::cross(p.b - p.a, p.c - p.a));
+    const double d0 = kern::dot(q.a - p.a, n), d1 = kern::dot(q.b - p.a, n),
+                 d2 = kern::dot(q.c - p.a, n);
+    return std::max(std::min({d0, d1, d2}), -std::max({d0, d1, d2}));
+  };
+  return std::max(one_way(s, t), one_way(t, s));
+}
 
 // Adds p to the contacts of one source unless a contact of the same source lies within
 // `merge` of it (then keeps the smaller gap at the existing point).
@@ -542,8 +579,10 @@ inline ContactCheck check_resting(const Pack& pack, double tol_rel, double searc
     for (const Vec3& p : grains[g].v) {
       const double fy = p.y - org[1];
       if (fy <= tol[g]) {
-        add_contact(c.contacts, {{p.x, 0.5 * (p.y + org[1]), p.z}, ContactKind::floor, kNoGrain,
-                                 std::max(fy, 0.0)}, merge);
+        add_contact(
+            c.contacts,
+            {{p.x, 0.5 * (p.y + org[1]), p.z}, ContactKind::floor, kNoGrain, std::max(fy, 0.0)},
+            merge);
       }
       if (periodic) continue;
       const std::array<double, 4> wg = {p.x - org[0], org[0] + size[0] - p.x, p.z - org[2],
@@ -552,33 +591,53 @@ inline ContactCheck check_resting(const Pack& pack, double tol_rel, double searc
                                         Vec3{p.x, p.y, org[2]}, Vec3{p.x, p.y, org[2] + size[2]}};
       for (int w = 0; w < 4; ++w) {
         if (wg[w] <= tol[g]) {
-          add_contact(c.contacts, {0.5 * (p + foot[w]), ContactKind::wall,
-                                   static_cast<std::uint32_t>(w), std::max(wg[w], 0.0)}, merge);
+          add_contact(c.contacts,
+                      {0.5 * (p + foot[w]), ContactKind::wall, static_cast<std::uint32_t>(w),
+                       std::max(wg[w], 0.0)},
+                      merge);
         }
       }
     }
   }
 
-  // Grain pairs: triangle pairs in ascending order of their bounds' gap, so the nearest-grain
-  // search can stop as soon as no remaining pair can touch or come nearer.
+  // Grain pairs, in two passes. Pass 1 finds every triangle pair within the tolerance (contacts;
+  // that also gives the exact nearest grain of every grain that touches one). Pass 2 searches
+  // farther, up to search_rel x diameter, but only for grains that touch no grain, so a valid
+  // pack pays for contacts only. Triangle pairs are taken in ascending order of their bounds'
+  // gap, so pass 2 stops as soon as no remaining pair can come nearer.
   struct Candidate {
     double lower;
     std::uint32_t ta, tb;
   };
   std::vector<Candidate> cand;
   std::vector<std::uint32_t> la, lb;
-  auto touch_pair = [&](std::uint32_t i, std::uint32_t j, const Vec3& off) {
+  std::vector<char> hunting(grains.size(), 0);  // pass 2: still looking for the nearest grain
+  auto scan_pair = [&](std::uint32_t i, std::uint32_t j, const Vec3& off,
+                       const std::vector<double>& reach_of, bool contacts) {
     const Grain& a = grains[i];
     const Grain& b = grains[j];
     GrainContacts& ca = out.grains[i];
     GrainContacts& cb = out.grains[j];
-    const double reach = std::max(search[i], search[j]);
-    const Box3 abox = a.box.grown(reach), bbox = b.box.shifted(off).grown(reach);
+    // Triangles within reach of the other grain's bounds, then of the bounds of the triangles
+    // kept on the other side (which tightens the lists a lot for oblique contacts).
+    const double reach = std::max(reach_of[i], reach_of[j]);
     la.clear(), lb.clear(), cand.clear();
+    const Box3 bbox = b.box.shifted(off).grown(reach);
+    Box3 near_a, near_b;
     for (std::uint32_t t = 0; t < tris.size(); ++t) {
-      if (overlap(a.tri[t], bbox)) la.push_back(t);
-      if (overlap(b.tri[t].shifted(off), abox)) lb.push_back(t);
+      if (overlap(a.tri[t], bbox)) la.push_back(t), near_a.add(a.tri[t]);
     }
+    near_a = near_a.grown(reach);
+    for (std::uint32_t t = 0; t < tris.size(); ++t) {
+      const Box3 tb = b.tri[t].shifted(off);
+      if (overlap(tb, near_a)) lb.push_back(t), near_b.add(tb);
+    }
+    near_b = near_b.grown(reach);
+    std::size_t keep = 0;
+    for (const std::uint32_t t : la) {
+      if (overlap(a.tri[t], near_b)) la[keep++] = t;
+    }
+    la.resize(keep);
     for (const std::uint32_t ta : la) {
       for (const std::uint32_t tb : lb) {
         const double lower = gap(a.tri[ta], b.tri[tb].shifted(off));
@@ -586,15 +645,26 @@ inline ContactCheck check_resting(const Pack& pack, double tol_rel, double searc
       }
     }
     std::sort(cand.begin(), cand.end(), [](const Candidate& x, const Candidate& y) {
-      return x.lower < y.lower || (x.lower == y.lower && (x.ta < y.ta || (x.ta == y.ta && x.tb < y.tb)));
+      return std::tie(x.lower, x.ta, x.tb) < std::tie(y.lower, y.ta, y.tb);
     });
     bool touched_a = false, touched_b = false;
+    const double pass1_reach = std::max(tol[i], tol[j]);
+    const double slack = 1e-12 * (a.diameter + b.diameter);  // >> rounding of plane distances
     for (const Candidate& k : cand) {
-      const bool useful_a = k.lower <= tol[i] || k.lower < std::min(ca.nearest_grain_gap, search[i]);
-      const bool useful_b = k.lower <= tol[j] || k.lower < std::min(cb.nearest_grain_gap, search[j]);
-      if (!useful_a && !useful_b) break;
+      // How near a triangle pair must be to matter: within the tolerance (pass 1), or nearer
+      // than the best found so far for a grain still hunting (pass 2; -1: not hunting).
+      auto bound_for = [&](std::uint32_t g, const GrainContacts& c) {
+        if (contacts) return tol[g];
+        return hunting[g] ? std::min(c.nearest_grain_gap, search[g]) : -1.0;
+      };
+      const double bound = std::max(bound_for(i, ca), bound_for(j, cb));
+      if (k.lower > bound) break;  // sorted: no later pair can be useful either
+      if (!contacts && k.lower <= pass1_reach) continue;  // pass 1 measured it already
       const Triangle s = triangle_of(a, tris[k.ta], {});
       const Triangle t = triangle_of(b, tris[k.tb], off);
+      // Bounds of nearby triangles overlap a lot; a separating plane (either triangle's own)
+      // is a much tighter lower bound and culls most pairs before the distance is computed.
+      if (plane_separation(s, t) - slack > bound) continue;
       const TriangleDistance d = triangle_distance(s, t);
       if (d.distance <= search[i] && d.distance < ca.nearest_grain_gap) {
         ca.nearest_grain_gap = d.distance, ca.nearest_grain = j;
@@ -602,6 +672,7 @@ inline ContactCheck check_resting(const Pack& pack, double tol_rel, double searc
       if (d.distance <= search[j] && d.distance < cb.nearest_grain_gap) {
         cb.nearest_grain_gap = d.distance, cb.nearest_grain = i;
       }
+      if (!contacts) continue;
       const bool to_a = d.distance <= tol[i], to_b = d.distance <= tol[j];
       if (!to_a && !to_b) continue;
       // Contact points are stored in each grain's own frame: b's points shift back by -off.
@@ -623,9 +694,22 @@ inline ContactCheck check_resting(const Pack& pack, double tol_rel, double searc
     if (touched_a) ca.touching_grains.push_back(j);
     if (touched_b) cb.touching_grains.push_back(i);
   };
-  candidate_pairs(grains, imgs, search, [&](std::uint32_t i, std::uint32_t j, const Image& im) {
-    touch_pair(i, j, im.offset);
+  candidate_pairs(grains, imgs, tol, [&](std::uint32_t i, std::uint32_t j, const Image& im) {
+    scan_pair(i, j, im.offset, tol, /*contacts=*/true);
   });
+  std::vector<double> hunt_reach(grains.size(), 0.0);
+  bool any_hunting = false;
+  for (std::size_t g = 0; g < grains.size(); ++g) {
+    hunting[g] = out.grains[g].touching_grains.empty();
+    if (hunting[g]) hunt_reach[g] = search[g], any_hunting = true;
+  }
+  if (any_hunting) {
+    candidate_pairs(grains, imgs, hunt_reach,
+                    [&](std::uint32_t i, std::uint32_t j, const Image& im) {
+                      if (hunting[i] || hunting[j])
+                        scan_pair(i, j, im.offset, hunt_reach, /*contacts=*/false);
+                    });
+  }
 
   for (std::uint32_t g = 0; g < grains.size(); ++g) {
     GrainContacts& c = out.grains[g];
@@ -656,8 +740,10 @@ inline bool cg_inside_support(const std::vector<Vec3>& contacts_xz_points, Vec3 
   std::vector<P> p;
   p.reserve(contacts_xz_points.size());
   for (const Vec3& c : contacts_xz_points) p.push_back({c.x, c.z});
-  std::sort(p.begin(), p.end(), [](const P& a, const P& b) { return a.u < b.u || (a.u == b.u && a.v < b.v); });
-  p.erase(std::unique(p.begin(), p.end(), [](const P& a, const P& b) { return a.u == b.u && a.v == b.v; }),
+  std::sort(p.begin(), p.end(),
+            [](const P& a, const P& b) { return a.u < b.u || (a.u == b.u && a.v < b.v); });
+  p.erase(std::unique(p.begin(), p.end(),
+                      [](const P& a, const P& b) { return a.u == b.u && a.v == b.v; }),
           p.end());
   if (p.size() < 3) return false;
   auto turn = [](const P& a, const P& b, const P& c) {

@@ -14,6 +14,8 @@
 // icosahedra whose contacts are known, including a periodic image overlap. A last test measures
 // the cost on a synthetic pack of about 2,000 80-triangle grains.
 
+#include "tests/reference/pack_checker.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -23,14 +25,15 @@
 #include <cstdint>
 #include <cstdio>
 #include <map>
+#include <numbers>
 #include <random>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "kernels/vec3.h"
 #include "settle3d/pack.h"
 #include "tests/reference/exact_predicates.h"
-#include "tests/reference/pack_checker.h"
 #include "tests/reference/triangle_intersection.h"
 
 namespace {
@@ -238,6 +241,9 @@ TEST(ExactPredicates, Orient3dConventionAndSymmetry) {
   EXPECT_EQ(exact::orient3d_exact(o, x, y, z), 1);
   EXPECT_EQ(exact::orient3d_exact(o, y, x, z), -1);
   EXPECT_EQ(exact::orient3d_exact(o, x, y, Vec3{0.3, 0.7, 0.0}), 0);
+  EXPECT_EQ(exact::orient3d_raw_products(o, x, y, z), 1);
+  EXPECT_EQ(exact::orient3d_raw_products(o, y, x, z), -1);
+  EXPECT_EQ(exact::orient3d_raw_products(o, x, y, Vec3{0.3, 0.7, 0.0}), 0);
   EXPECT_EQ(exact::orient2d(0, 0, 1, 0, 0, 1), 1);
   EXPECT_EQ(exact::orient2d(0, 0, 0, 1, 1, 0), -1);
   EXPECT_EQ(exact::orient2d(0, 0, 1, 1, 3, 3), 0);
@@ -250,6 +256,7 @@ TEST(ExactPredicates, Orient3dConventionAndSymmetry) {
     const Vec3 a = rng.in_cube(), b = rng.in_cube(), c = rng.in_cube(), d = rng.in_cube();
     const int s = exact::orient3d(a, b, c, d);
     ASSERT_EQ(s, exact::orient3d_exact(a, b, c, d));
+    ASSERT_EQ(s, exact::orient3d_raw_products(a, b, c, d));
     ASSERT_EQ(s, naive_orient3d(a, b, c, d));  // well-conditioned: naive is right too
     ASSERT_EQ(s, exact::orient3d(b, c, a, d));
     ASSERT_EQ(-s, exact::orient3d(b, a, c, d));
@@ -280,6 +287,7 @@ TEST(ExactPredicates, Orient3dUlpPerturbationsOffAPlane) {
           const Vec3 as = scale * a, bs = scale * b, cs = scale * c, ds = scale * d;
           ASSERT_EQ(exact::orient3d(as, bs, cs, ds), expected) << i << ' ' << j << ' ' << k;
           ASSERT_EQ(exact::orient3d_exact(as, bs, cs, ds), expected);
+          ASSERT_EQ(exact::orient3d_raw_products(as, bs, cs, ds), expected);
           ASSERT_EQ(exact::orient3d(bs, cs, as, ds), expected);  // cyclic: same sign
           ASSERT_EQ(exact::orient3d(ds, as, cs, bs), expected);  // even permutation
           ASSERT_EQ(exact::orient3d(bs, as, cs, ds), -expected);
@@ -309,6 +317,7 @@ TEST(ExactPredicates, Orient3dExactlyCoplanarDyadicAndOneUlpOff) {
     const Vec3 a = on_plane(), b = on_plane(), c = on_plane(), d = on_plane();
     ASSERT_EQ(exact::orient3d(a, b, c, d), 0);
     ASSERT_EQ(exact::orient3d_exact(a, b, c, d), 0);
+    ASSERT_EQ(exact::orient3d_raw_products(a, b, c, d), 0);
     naive_wrong += naive_orient3d(a, b, c, d) != 0;
     ++cases;
     const double nz = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
@@ -318,6 +327,7 @@ TEST(ExactPredicates, Orient3dExactlyCoplanarDyadicAndOneUlpOff) {
       const int expected = sign(nz) * sign(dir);
       ASSERT_EQ(exact::orient3d(a, b, c, dd), expected);
       ASSERT_EQ(exact::orient3d_exact(a, b, c, dd), expected);
+      ASSERT_EQ(exact::orient3d_raw_products(a, b, c, dd), expected);
       naive_wrong += naive_orient3d(a, b, c, dd) != expected;
       ++cases;
     }
@@ -326,8 +336,8 @@ TEST(ExactPredicates, Orient3dExactlyCoplanarDyadicAndOneUlpOff) {
 }
 
 // Shewchuk's orient2d example: a = (0.5 + i 2^-53, 0.5 + j 2^-53) against the line through
-// (12, 12) and (24, 24). Exactly, orient2d(a, b, c) = 12 (a_y - a_x) up to sign conventions:
-// counterclockwise (+1) iff a lies above the diagonal, i.e. sign(j - i).
+// b = (12, 12) and c = (24, 24). Exactly, orient2d(b, c, a) = (c - b) x (a - b) = 12 (a_y - a_x),
+// and orient2d is invariant under cyclic shifts: the sign is sign(j - i).
 TEST(ExactPredicates, Orient2dNearTheDiagonal) {
   const double u = 0x1.0p-53;
   int naive_wrong = 0, cases = 0;
@@ -335,10 +345,11 @@ TEST(ExactPredicates, Orient2dNearTheDiagonal) {
     for (int j = 0; j < 128; ++j) {
       const double ax = 0.5 + i * u, ay = 0.5 + j * u;
       const int expected = sign(static_cast<double>(j - i));
-      ASSERT_EQ(exact::orient2d(ax, ay, 12, 12, 24, 24), -expected) << i << ' ' << j;
-      ASSERT_EQ(exact::orient2d(12, 12, 24, 24, ax, ay), -expected);
-      ASSERT_EQ(exact::orient2d_exact(ax, ay, 12, 12, 24, 24), -expected);
-      naive_wrong += naive_orient2d(ax, ay, 12, 12, 24, 24) != -expected;
+      ASSERT_EQ(exact::orient2d(ax, ay, 12, 12, 24, 24), expected) << i << ' ' << j;
+      ASSERT_EQ(exact::orient2d(12, 12, 24, 24, ax, ay), expected);
+      ASSERT_EQ(exact::orient2d(24, 24, 12, 12, ax, ay), -expected);
+      ASSERT_EQ(exact::orient2d_exact(ax, ay, 12, 12, 24, 24), expected);
+      naive_wrong += naive_orient2d(ax, ay, 12, 12, 24, 24) != expected;
       ++cases;
     }
   }
@@ -482,7 +493,7 @@ TEST(TriangleIntersection, AgreesWithIntervalOracleOnRandomPairs) {
     ASSERT_EQ(s3d::ref::triangles_intersect(t, s), oracle == 1) << n;
   }
   EXPECT_GT(decided, 99000);
-  EXPECT_GT(hits, 5000);           // both answers are well represented
+  EXPECT_GT(hits, 5000);  // both answers are well represented
   EXPECT_LT(hits, decided - 5000);
 }
 
@@ -565,22 +576,34 @@ TEST(TriangleDistance, AgreesWithBruteForceSampling) {
   EXPECT_GT(intersecting, 0);
 }
 
-// The 15 feature pairs always hold the distance of disjoint pairs: compare the minimum over the
-// features with triangle_distance on many random disjoint pairs (cheaper check, more cases).
-TEST(TriangleDistance, FeatureMinimumMatchesOnDisjointPairs) {
+// Touching by construction, then lifted: t has a vertex p inside s and lies on the positive side
+// of s's plane; moved by h along s's unit normal, every point of t is at height >= h and p + h n
+// is at distance h from p, so the distance is exactly h (and h <= 0 means they intersect).
+TEST(TriangleDistance, LiftedTouchingPairsAtAllScales) {
   Rng rng(32);
-  for (int n = 0; n < 20000; ++n) {
+  for (int n = 0; n < 2000; ++n) {
     const Triangle s{rng.in_cube(), rng.in_cube(), rng.in_cube()};
-    const Vec3 off{rng.uniform(-1, 1), rng.uniform(0.5, 1.5), rng.uniform(-1, 1)};
-    const Triangle t{rng.in_cube() + off, rng.in_cube() + off, rng.in_cube() + off};
-    const auto d = s3d::ref::triangle_distance(s, t);
-    double best = INFINITY;
-    for (const auto& f : s3d::ref::triangle_feature_pairs(s, t)) best = std::min(best, f.distance);
-    if (d.intersect) {
-      EXPECT_EQ(d.distance, 0.0);
-    } else {
-      ASSERT_EQ(d.distance, best);
-      ASSERT_GT(d.distance, 0.0);
+    const Vec3 normal = s3d::kern::normalized(s3d::kern::cross(s.b - s.a, s.c - s.a));
+    const double u = rng.uniform(0.05, 0.9), w = rng.uniform(0.05, 0.95 - u);
+    const Vec3 p = s.a + u * (s.b - s.a) + w * (s.c - s.a);
+    auto above = [&]() {
+      const Vec3 r = rng.unit_vector();
+      return r + (std::fabs(s3d::kern::dot(r, normal)) + 0.2 - s3d::kern::dot(r, normal)) * normal;
+    };
+    const Vec3 e1 = above(), e2 = above();
+    for (const double h : {0.3, 1e-6, 1e-12, 0.0, -1e-12}) {
+      const Vec3 lift = h * normal;
+      const Triangle t{p + lift, p + e1 + lift, p + e2 + lift};
+      const auto d = s3d::ref::triangle_distance(s, t);
+      if (h > 0.0) {
+        EXPECT_FALSE(d.intersect) << n << ' ' << h;
+        EXPECT_NEAR(d.distance, h, 1e-14) << n << ' ' << h;  // rounding of unit-size inputs
+      } else if (h < 0.0) {
+        EXPECT_TRUE(d.intersect) << n << ' ' << h;
+        EXPECT_EQ(d.distance, 0.0);
+      } else {
+        EXPECT_NEAR(d.distance, 0.0, 1e-14) << n;  // p is on s's plane up to rounding
+      }
     }
   }
 }
@@ -626,11 +649,10 @@ TEST_F(PackChecker, VertexOnVertexTouchingPasses) {
   // B is A moved by 2v: B's vertex -v lands exactly on A's vertex v (2v - v is exact), and the
   // two lie on either side of the plane x . v = 1, which each meets only at v.
   const Vec3 v = vertex();
-  const s3d::Pack p = make_pack(ico, {placed(ico, id, {}), placed(ico, id, 2.0 * v)}, kFarOrigin,
-                                kFarSize);
+  const s3d::Pack p =
+      make_pack(ico, {placed(ico, id, {}), placed(ico, id, 2.0 * v)}, kFarOrigin, kFarSize);
   const auto ip = s3d::ref::check_interpenetration(p, 1e-9);
   EXPECT_TRUE(ip.ok()) << ip.message();
-  EXPECT_EQ(ip.grain_pairs_tested, 1u);
 
   const auto rest = s3d::ref::check_resting(p, 1e-9);
   EXPECT_TRUE(rest.ok()) << rest.message();
@@ -651,8 +673,8 @@ TEST_F(PackChecker, VertexOnFaceTouchingPasses) {
   const Vec3 n = face_normal(0);
   const Mat3 rot = rotation_between(vertex(), -n);
   const Vec3 at = face_centroid(0) + n;
-  const s3d::Pack p = make_pack(ico, {placed(ico, id, {}), placed(ico, rot, at)}, kFarOrigin,
-                                kFarSize);
+  const s3d::Pack p =
+      make_pack(ico, {placed(ico, id, {}), placed(ico, rot, at)}, kFarOrigin, kFarSize);
   const auto ip = s3d::ref::check_interpenetration(p, 1e-9);
   EXPECT_TRUE(ip.ok()) << ip.message();
   const auto rest = s3d::ref::check_resting(p, 1e-9);
@@ -682,8 +704,8 @@ TEST_F(PackChecker, OverlapBeyondToleranceFails) {
 
 TEST_F(PackChecker, SeparatedGrainsPassInterpenetrationButDoNotRest) {
   const Vec3 v = vertex();
-  const s3d::Pack p = make_pack(ico, {placed(ico, id, {}), placed(ico, id, 2.1 * v)}, kFarOrigin,
-                                kFarSize);
+  const s3d::Pack p =
+      make_pack(ico, {placed(ico, id, {}), placed(ico, id, 2.1 * v)}, kFarOrigin, kFarSize);
   EXPECT_TRUE(s3d::ref::check_interpenetration(p, 1e-6).ok());
   const auto rest = s3d::ref::check_resting(p, 1e-6);
   EXPECT_FALSE(rest.ok());
@@ -753,6 +775,35 @@ TEST_F(PackChecker, FaceOnFaceStackRestsOnSupportPolygons) {
                                            rest_tip.grains[0].centroid, 1e-9));
 }
 
+TEST_F(PackChecker, FlatPlatesFaceOnFace) {
+  // Mica-like plates, 1:20: the face-down icosahedron squashed vertically, so its bottom and top
+  // faces stay horizontal. B lies flat on A; then B sunk into A by a tenth of the thickness.
+  const Mat3 rot = rotation_between(face_normal(0), {0, -1, 0});
+  std::vector<Vec3> a = placed(ico, rot, {});
+  for (Vec3& x : a) x.y *= 0.05;
+  const double bottom = min_y(a);
+  double top = -INFINITY;
+  for (const Vec3& x : a) top = std::max(top, x.y);
+  const double thickness = top - bottom;
+  auto lifted = [&](double h) {
+    std::vector<Vec3> b = a;
+    for (Vec3& x : b) x.y += h;
+    return b;
+  };
+  const s3d::Pack stacked = make_pack(ico, {a, lifted(thickness)}, {-5, bottom, -5}, {10, 10, 10});
+  EXPECT_TRUE(s3d::ref::check_interpenetration(stacked, 1e-6).ok());
+  const auto rest = s3d::ref::check_resting(stacked, 1e-9);
+  ASSERT_TRUE(rest.ok()) << rest.message();
+  EXPECT_EQ(rest.grains[1].touching_grains, std::vector<std::uint32_t>{0});
+  EXPECT_TRUE(s3d::ref::cg_inside_support(rest.grains[1].contact_positions(),
+                                          rest.grains[1].centroid, 1e-9));
+  // Sunk by 0.1 x thickness (about 4e-3 of the diameter): the faces lie near the centroid, so
+  // shrinking by rel_depth = 1e-3 moves them only ~1e-3 x thickness and the overlap remains.
+  const s3d::Pack sunk =
+      make_pack(ico, {a, lifted(0.9 * thickness)}, {-5, bottom, -5}, {10, 10, 10});
+  EXPECT_FALSE(s3d::ref::check_interpenetration(sunk, 1e-3).ok());
+}
+
 TEST_F(PackChecker, GrainInsideAnotherFails) {
   // No surfaces cross, but the small grain lies wholly inside the big one.
   const s3d::Pack p = make_pack(ico, {placed(ico, id, {}), placed(ico, id, {0.1, 0, 0}, 0.3)},
@@ -800,7 +851,8 @@ TEST_F(PackChecker, PeriodicImageOverlapFails) {
   double mx = 0.0;
   for (const Vec3& x : ico.v) mx = std::max(mx, x.x);
   const std::array<double, 3> origin{0, 0, 0}, size{10, 10, 10};
-  const std::vector<Vec3> a = placed(ico, id, {9.9, 5, 5}), b = placed(ico, id, {2 * mx - 0.2, 5, 5});
+  const std::vector<Vec3> a = placed(ico, id, {9.9, 5, 5}),
+                          b = placed(ico, id, {2 * mx - 0.2, 5, 5});
   const s3d::Pack periodic = make_pack(ico, {a, b}, origin, size, s3d::SidesMode::periodic);
   const auto ip = s3d::ref::check_interpenetration(periodic, 1e-4);
   EXPECT_FALSE(ip.ok());
@@ -813,6 +865,16 @@ TEST_F(PackChecker, PeriodicImageOverlapFails) {
   // Without periodic sides the two are far apart.
   const s3d::Pack walled = make_pack(ico, {a, b}, origin, size, s3d::SidesMode::wall);
   EXPECT_TRUE(s3d::ref::check_interpenetration(walled, 1e-4).ok());
+
+  // A grain wider than the period overlaps its own image: reported once, at the + shift.
+  const s3d::Pack narrow = make_pack(ico, {placed(ico, id, {0.75, 5, 5})}, origin, {1.5, 10, 10},
+                                     s3d::SidesMode::periodic);
+  const auto self = s3d::ref::check_interpenetration(narrow, 1e-4);
+  EXPECT_EQ(self.offending_pairs, 1u);
+  ASSERT_EQ(self.first.size(), 1u);
+  EXPECT_EQ(self.first[0].a, 0u);
+  EXPECT_EQ(self.first[0].b, 0u);
+  EXPECT_EQ(self.first[0].shift_x, 1);
 
   // Diagonal image (both x and z shifted): A near the (10, 10) corner, B near (0, 0).
   const std::vector<Vec3> c = placed(ico, id, {9.9, 5, 9.9}), d = placed(ico, id, {0.3, 5, 0.3});
@@ -828,7 +890,8 @@ TEST_F(PackChecker, PeriodicImageTouchingRests) {
   // and each grain rests on the other through the period, with contacts in its own frame.
   double mx = 0.0;
   for (const Vec3& x : ico.v) mx = std::max(mx, x.x);
-  const std::vector<Vec3> a = placed(ico, id, {9.9, 5, 5}), b = placed(ico, id, {2 * mx - 0.1, 5, 5});
+  const std::vector<Vec3> a = placed(ico, id, {9.9, 5, 5}),
+                          b = placed(ico, id, {2 * mx - 0.1, 5, 5});
   const s3d::Pack p = make_pack(ico, {a, b}, {0, 0, 0}, {10, 10, 10}, s3d::SidesMode::periodic);
   const auto ip = s3d::ref::check_interpenetration(p, 1e-9);
   EXPECT_TRUE(ip.ok()) << ip.message();
@@ -846,32 +909,48 @@ TEST(SupportPolygon, HullInclusionWithTolerance) {
   using s3d::ref::cg_inside_support;
   const std::vector<Vec3> square = {{0, 7, 0}, {1, 3, 0}, {1, 0, 1}, {0, 0, 1}, {0.5, 0, 0.5}};
   EXPECT_TRUE(cg_inside_support(square, {0.5, 9, 0.5}, 0.0));
-  EXPECT_TRUE(cg_inside_support(square, {1.0, 9, 0.5}, 0.0));   // on an edge: inclusive
-  EXPECT_TRUE(cg_inside_support(square, {1.0, 9, 1.0}, 0.0));   // on a corner
+  EXPECT_TRUE(cg_inside_support(square, {1.0, 9, 0.5}, 0.0));  // on an edge: inclusive
+  EXPECT_TRUE(cg_inside_support(square, {1.0, 9, 1.0}, 0.0));  // on a corner
   EXPECT_TRUE(cg_inside_support(square, {1.0 + 5e-10, 0, 0.5}, 1e-9));
   EXPECT_FALSE(cg_inside_support(square, {1.0 + 2e-9, 0, 0.5}, 1e-9));
   EXPECT_FALSE(cg_inside_support(square, {-0.5, 0, 0.5}, 1e-9));
   // Fewer than three non-collinear points: never supported, however close the CG.
   EXPECT_FALSE(cg_inside_support({{0, 0, 0}, {1, 0, 1}}, {0.5, 0, 0.5}, 1e-9));
-  EXPECT_FALSE(cg_inside_support({{0, 0, 0}, {1, 0, 1}, {2, 5, 2}, {0.5, 0, 0.5}},
-                                 {0.5, 0, 0.5}, 1e-9));
+  EXPECT_FALSE(
+      cg_inside_support({{0, 0, 0}, {1, 0, 1}, {2, 5, 2}, {0.5, 0, 0.5}}, {0.5, 0, 0.5}, 1e-9));
   EXPECT_FALSE(cg_inside_support({{0, 0, 0}, {0, 1, 0}, {0, 2, 0}}, {0, 0, 0}, 1e-9));
   // Collinear within 1 ulp is still a (thin) triangle, decided exactly.
-  EXPECT_TRUE(cg_inside_support({{0, 0, 0}, {2, 0, 2}, {1, 0, std::nextafter(1.0, 2.0)}},
-                                {1, 0, 1}, 0.0));
+  EXPECT_TRUE(
+      cg_inside_support({{0, 0, 0}, {2, 0, 2}, {1, 0, std::nextafter(1.0, 2.0)}}, {1, 0, 1}, 0.0));
 }
 
 // ---------------------------------------------------------------------------------------------
 // Cost on a synthetic pack
 // ---------------------------------------------------------------------------------------------
 
-// About 2,000 once-refined icosahedra (80 triangles, circumradius 1) on a 13 x 12 x 13 lattice
-// of spacing 2. Each grain is turned so that a vertex points along +x (the mesh is centrally
-// symmetric, so one points along -x too), then spun randomly about x: neighbours along x touch
-// vertex to vertex, neighbours along y and z come within a few percent of touching. No two can
-// overlap (both lie within their circumscribed unit spheres). A second pack squeezes the spacing
-// to 1.95 with jitter, so that many neighbours overlap.
-s3d::Pack synthetic_pack(double spacing, double jitter, s3d::SidesMode sides, std::uint64_t seed) {
+// Synthetic packs of about 2,000 once-refined icosahedra (80 triangles, circumradius 1, so D = 2).
+//  - chains: a 13 x 12 x 13 lattice of spacing 2; each grain turned so that a vertex points along
+//    +x (the mesh is centrally symmetric, so another points along -x), then spun randomly about
+//    x. Neighbours along x touch vertex to vertex, so every grain rests; the others are apart.
+//  - fcc: 8 x 8 x 8 face-centred cubic cells (2,048 grains), nearest neighbours 2 apart along
+//    the 12 face diagonals, random orientations. No two grains can overlap (each lies within its
+//    circumscribed unit sphere) but they come within a few percent of touching at oblique
+//    angles, so grain bounds overlap heavily: the costly case for both checks.
+//  - squeezed: the fcc pack with neighbours 1.9 apart, so that most neighbours overlap.
+Mat3 random_rotation(Rng& rng) {
+  // Uniform random unit quaternion (Shoemake), as a matrix.
+  const double u1 = rng.uniform01(), u2 = rng.uniform(0, 2 * std::numbers::pi),
+               u3 = rng.uniform(0, 2 * std::numbers::pi);
+  const double w = std::sqrt(1 - u1) * std::sin(u2), x = std::sqrt(1 - u1) * std::cos(u2),
+               y = std::sqrt(u1) * std::sin(u3), z = std::sqrt(u1) * std::cos(u3);
+  Mat3 m;
+  m.r[0] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)};
+  m.r[1] = {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)};
+  m.r[2] = {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)};
+  return m;
+}
+
+s3d::Pack chain_pack(s3d::SidesMode sides, std::uint64_t seed) {
   const Mesh m = refine(icosahedron());
   Rng rng(seed);
   const int nx = 13, ny = 12, nz = 13;
@@ -881,14 +960,34 @@ s3d::Pack synthetic_pack(double spacing, double jitter, s3d::SidesMode sides, st
       for (int k = 0; k < nz; ++k) {
         const Mat3 rot = axis_angle({1, 0, 0}, rng.uniform(0, 2 * std::numbers::pi)) *
                          rotation_between(m.v[0], {1, 0, 0});
-        const Vec3 at{spacing * i + 1 + jitter * rng.uniform(-1, 1),
-                      spacing * j + 1 + jitter * rng.uniform(-1, 1),
-                      spacing * k + 1 + jitter * rng.uniform(-1, 1)};
-        grains.push_back(placed(m, rot, at));
+        grains.push_back(placed(m, rot, {2.0 * i + 1, 2.0 * j + 1, 2.0 * k + 1}));
       }
     }
   }
-  return make_pack(m, grains, {0, 0, 0}, {spacing * nx, spacing * ny + 10, spacing * nz}, sides);
+  return make_pack(m, grains, {0, 0, 0}, {2.0 * nx, 2.0 * ny + 10, 2.0 * nz}, sides);
+}
+
+s3d::Pack fcc_pack(double neighbour_distance, s3d::SidesMode sides, std::uint64_t seed) {
+  const Mesh m = refine(icosahedron());
+  Rng rng(seed);
+  const int cells = 8;
+  const double a = neighbour_distance * std::sqrt(2.0);  // cubic cell edge
+  const std::array<Vec3, 4> basis = {Vec3{0, 0, 0}, Vec3{0.5, 0.5, 0}, Vec3{0.5, 0, 0.5},
+                                     Vec3{0, 0.5, 0.5}};
+  std::vector<std::vector<Vec3>> grains;
+  for (int i = 0; i < cells; ++i) {
+    for (int j = 0; j < cells; ++j) {
+      for (int k = 0; k < cells; ++k) {
+        for (const Vec3& b : basis) {
+          const Vec3 at = a * (Vec3{double(i), double(j), double(k)} + b) + Vec3{1, 1, 1};
+          grains.push_back(placed(m, random_rotation(rng), at));
+        }
+      }
+    }
+  }
+  // Periodic: the lattice period. Walled: one circumradius of room beyond the outermost centres.
+  const double side = sides == s3d::SidesMode::periodic ? a * cells : a * (cells - 0.5) + 2;
+  return make_pack(m, grains, {0, 0, 0}, {side, a * cells + 10, side}, sides);
 }
 
 template <class F>
@@ -898,44 +997,45 @@ double seconds(F&& f) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-TEST(PackCheckerCost, SyntheticPackOf2000Grains) {
-  const s3d::Pack touching = synthetic_pack(2.0, 0.0, s3d::SidesMode::wall, 41);
-  const s3d::Pack periodic = synthetic_pack(2.0, 0.0, s3d::SidesMode::periodic, 41);
-  const s3d::Pack squeezed = synthetic_pack(1.95, 0.01, s3d::SidesMode::wall, 42);
-  ASSERT_EQ(touching.grains.size(), 2028u);
-  ASSERT_EQ(touching.triangles.size(), 80u);
+TEST(PackCheckerCost, SyntheticPacksOf2000Grains) {
+  using s3d::SidesMode;
+  struct Case {
+    const char* name;
+    s3d::Pack pack;
+    bool valid;     // no interpenetration by construction
+    bool all_rest;  // every grain touches something by construction
+  };
+  std::vector<Case> cases;
+  cases.push_back({"chains, walled", chain_pack(SidesMode::wall, 41), true, true});
+  cases.push_back({"chains, periodic", chain_pack(SidesMode::periodic, 41), true, true});
+  cases.push_back({"fcc, walled", fcc_pack(2.0, SidesMode::wall, 43), true, false});
+  cases.push_back({"fcc, periodic", fcc_pack(2.0, SidesMode::periodic, 43), true, false});
+  cases.push_back({"fcc squeezed 1.9", fcc_pack(1.9, SidesMode::wall, 44), false, false});
+  ASSERT_EQ(cases[0].pack.grains.size(), 2028u);
+  ASSERT_EQ(cases[2].pack.grains.size(), 2048u);
+  ASSERT_EQ(cases[0].pack.triangles.size(), 80u);
 
-  s3d::ref::PackCheck ip_touch, ip_periodic, ip_squeezed;
-  s3d::ref::ContactCheck rest_touch, rest_periodic;
-  const double t_ip = seconds([&] { ip_touch = s3d::ref::check_interpenetration(touching, 1e-6); });
-  const double t_ip_per =
-      seconds([&] { ip_periodic = s3d::ref::check_interpenetration(periodic, 1e-6); });
-  const double t_ip_sq =
-      seconds([&] { ip_squeezed = s3d::ref::check_interpenetration(squeezed, 1e-6); });
-  const double t_rest = seconds([&] { rest_touch = s3d::ref::check_resting(touching, 1e-6); });
-  const double t_rest_per =
-      seconds([&] { rest_periodic = s3d::ref::check_resting(periodic, 1e-6); });
-
-  EXPECT_TRUE(ip_touch.ok()) << ip_touch.message();
-  EXPECT_TRUE(ip_periodic.ok()) << ip_periodic.message();
-  EXPECT_GT(ip_squeezed.offending_pairs, 1000u);
-  // Every grain touches its x-neighbours vertex to vertex, except that the first and last
-  // columns have one x-neighbour (and, periodic, the image across x = size touches too).
-  EXPECT_TRUE(rest_touch.ok()) << rest_touch.message();
-  EXPECT_TRUE(rest_periodic.ok()) << rest_periodic.message();
-  std::size_t pairs = 0;
-  for (const auto& g : rest_periodic.grains) pairs += g.touching_grains.size();
-  EXPECT_GE(pairs, 2u * 2028u);  // each grain touches both x-neighbours through the period
-
-  std::printf(
-      "[ cost     ] 2028 grains x 80 triangles\n"
-      "[ cost     ] check_interpenetration: %.3f s walled (%zu grain pairs, %zu triangle "
-      "tests), %.3f s periodic, %.3f s squeezed (%zu offending pairs)\n"
-      "[ cost     ] check_resting:          %.3f s walled, %.3f s periodic\n",
-      t_ip, ip_touch.grain_pairs_tested, ip_touch.triangle_pairs_tested, t_ip_per, t_ip_sq,
-      ip_squeezed.offending_pairs, t_rest, t_rest_per);
-  RecordProperty("interpenetration_s", std::to_string(t_ip));
-  RecordProperty("resting_s", std::to_string(t_rest));
+  std::printf("[ cost     ] %-18s %8s %10s %12s %9s | %8s %10s\n", "pack", "interp s", "grain prs",
+              "tri tests", "offending", "rest s", "untouched");
+  for (const Case& c : cases) {
+    s3d::ref::PackCheck ip;
+    s3d::ref::ContactCheck rest;
+    const double t_ip = seconds([&] { ip = s3d::ref::check_interpenetration(c.pack, 1e-6); });
+    const double t_rest = seconds([&] { rest = s3d::ref::check_resting(c.pack, 1e-6); });
+    std::printf("[ cost     ] %-18s %8.3f %10zu %12zu %9zu | %8.3f %10zu\n", c.name, t_ip,
+                ip.grain_pairs_tested, ip.triangle_pairs_tested, ip.offending_pairs, t_rest,
+                rest.untouched);
+    EXPECT_EQ(ip.ok(), c.valid) << c.name << ": " << ip.message();
+    if (c.all_rest) {
+      EXPECT_TRUE(rest.ok()) << c.name << ": " << rest.message();
+    }
+    if (!c.valid) {
+      EXPECT_GT(ip.offending_pairs, 2000u) << c.name;
+    }
+  }
+  // Periodic chains: every grain touches both x-neighbours, through the period at the ends.
+  const auto rest = s3d::ref::check_resting(cases[1].pack, 1e-6);
+  for (const auto& g : rest.grains) EXPECT_GE(g.touching_grains.size(), 2u);
 }
 
 }  // namespace

@@ -150,8 +150,8 @@ inline bool segment_meets_triangle(const Vec3& p, const Vec3& q, int sp, int sq,
   if (sp == 0 && sq == 0) {
     // In the plane of t: decide in 2D along an axis that keeps t non-degenerate.
     const int k = projection_axis(std::array<Vec3, 3>{t.a, t.b, t.c});
-    return segment_meets_triangle_2d(project(p, k), project(q, k), project(t.a, k),
-                                     project(t.b, k), project(t.c, k));
+    return segment_meets_triangle_2d(project(p, k), project(q, k), project(t.a, k), project(t.b, k),
+                                     project(t.c, k));
   }
   // The segment crosses (or touches) the plane at exactly one point; that point is in t iff the
   // line pq does not pass strictly on different sides of two of t's edge lines.
@@ -181,9 +181,8 @@ struct EdgeHits {
   bool any = false;
   std::array<bool, 3> s_edges{};  // edge i of s is (s[i], s[(i + 1) % 3])
   std::array<bool, 3> t_edges{};
-  std::array<int, 3> s_side{};    // orient3d of s's vertices against t's plane
-  std::array<int, 3> t_side{};    // orient3d of t's vertices against s's plane
-  bool coplanar = false;          // both non-degenerate and in one plane
+  std::array<int, 3> s_side{};  // orient3d of s's vertices against t's plane
+  std::array<int, 3> t_side{};  // orient3d of t's vertices against s's plane
 };
 
 inline EdgeHits edge_hits(const Triangle& s, const Triangle& t, bool stop_at_first) {
@@ -198,8 +197,6 @@ inline EdgeHits edge_hits(const Triangle& s, const Triangle& t, bool stop_at_fir
 
   const bool s_degenerate = collinear3(s.a, s.b, s.c);
   const bool t_degenerate = collinear3(t.a, t.b, t.c);
-  h.coplanar = !s_degenerate && !t_degenerate && h.t_side[0] == 0 && h.t_side[1] == 0 &&
-               h.t_side[2] == 0;
   for (int i = 0; i < 3; ++i) {
     const int j = (i + 1) % 3;
     h.s_edges[i] = segment_meets_triangle(s[i], s[j], h.s_side[i], h.s_side[j], t, t_degenerate);
@@ -341,36 +338,50 @@ struct TriangleDistance {
 
 namespace tri_detail {
 
-// An approximate common point of two intersecting triangles, for contact reporting: the mean of
-// the points where the edges found to meet the other triangle cross its plane (normally the two
-// ends of the intersection segment). Coplanar or degenerate contacts have no such crossing; they
-// use the closest feature pair, whose distance is then a rounding-level zero.
+// An approximate common point of two intersecting triangles, for contact reporting: the mean,
+// over the edges found to meet the other triangle, of a point of that edge lying on the other
+// triangle. The intersection of two triangles is convex, so the mean lies in it too (up to
+// rounding). For each such edge the candidates are where it crosses the other triangle's plane
+// and, because that crossing is ill-conditioned when the edge lies (nearly) in the plane, also
+// its endpoints and its closest points to the other triangle's edges; the candidate nearest to
+// the other triangle wins and is paired with its closest point there.
 inline Vec3 common_point(const Triangle& s, const Triangle& t, const EdgeHits& h) {
   Vec3 sum{};
   int count = 0;
-  auto add_crossings = [&](const Triangle& from, const std::array<bool, 3>& hits,
-                           const std::array<int, 3>& side, const Triangle& onto) {
+  auto add_edges = [&](const Triangle& from, const std::array<bool, 3>& hits,
+                       const std::array<int, 3>& side, const Triangle& onto) {
     const Vec3 n = kern::cross(onto.b - onto.a, onto.c - onto.a);
     for (int i = 0; i < 3; ++i) {
+      if (!hits[i]) continue;
       const int j = (i + 1) % 3;
-      if (!hits[i] || (side[i] == 0 && side[j] == 0)) continue;
-      const double di = kern::dot(from[i] - onto.a, n), dj = kern::dot(from[j] - onto.a, n);
-      const double w = (di != dj) ? clamp01(di / (di - dj)) : 0.5;
-      sum += from[i] + w * (from[j] - from[i]);
+      const Vec3 &p = from[i], &q = from[j];
+      std::array<Vec3, 6> cand;
+      int nc = 0;
+      cand[nc++] = p;
+      cand[nc++] = q;
+      for (int k = 0; k < 3; ++k) {
+        Vec3 on_edge, on_other;
+        closest_points_segments(p, q, onto[k], onto[(k + 1) % 3], on_edge, on_other);
+        cand[nc++] = on_edge;
+      }
+      if (!(side[i] == 0 && side[j] == 0)) {
+        const double di = kern::dot(p - onto.a, n), dj = kern::dot(q - onto.a, n);
+        cand[nc++] = p + ((di != dj) ? clamp01(di / (di - dj)) : 0.5) * (q - p);
+      }
+      Vec3 best_mid{};
+      double best = std::numeric_limits<double>::infinity();
+      for (int c = 0; c < nc; ++c) {
+        const Vec3 foot = closest_point_on_triangle(cand[c], onto);
+        const double d = kern::norm(cand[c] - foot);
+        if (d < best) best = d, best_mid = 0.5 * (cand[c] + foot);
+      }
+      sum += best_mid;
       ++count;
     }
   };
-  if (!h.coplanar) {
-    add_crossings(s, h.s_edges, h.s_side, t);
-    add_crossings(t, h.t_edges, h.t_side, s);
-  }
-  if (count > 0) return (1.0 / count) * sum;
-  const auto pairs = triangle_feature_pairs(s, t);
-  const FeaturePair* best = &pairs[0];
-  for (const FeaturePair& f : pairs) {
-    if (f.distance < best->distance) best = &f;
-  }
-  return 0.5 * (best->p + best->q);
+  add_edges(s, h.s_edges, h.s_side, t);
+  add_edges(t, h.t_edges, h.t_side, s);
+  return (1.0 / count) * sum;  // h.any: at least one edge was hit
 }
 
 }  // namespace tri_detail
