@@ -5,6 +5,7 @@ add_library(settle3d_engine STATIC
   src/analysis.cpp
   src/atomic_file.cpp
   src/box_clip.cpp
+  src/contact_finder.cpp
   src/din4022.cpp
   src/export_obj.cpp
   src/export_poly.cpp
@@ -19,9 +20,11 @@ add_library(settle3d_engine STATIC
   src/pathway.cpp
   src/ray_index.cpp
   src/report.cpp
+  src/rotation_sweep.cpp
   src/scene_loader.cpp
   src/settled_store.cpp
   src/simulation.cpp
+  src/support_polygon.cpp
   src/vertical_drop.cpp
 )
 target_include_directories(settle3d_engine

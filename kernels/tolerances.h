@@ -44,6 +44,11 @@ inline constexpr double kFacingNormalY = 1e-9;
 // clearly turned away (not within kFacingNormalY of vertical, where it could count either way).
 inline constexpr double kReleaseNormalY = 1e-6;
 
+// Before a turn, each current contact must move off its surface: v . n above kSeparationSine |v|
+// (dimensionless). Within it the contact slides and the second order (the bend of its circle)
+// decides (pathway.cpp).
+inline constexpr double kSeparationSine = 1e-9;
+
 // Rotation kernels (rotation_contact.h).
 // A meeting angle computed this far below zero (rad) is a contact that exists now, up to
 // rounding, not one almost a full turn ahead: it is taken as 0.

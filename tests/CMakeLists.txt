@@ -42,5 +42,6 @@ settle3d_test(reference_tests
 set(SETTLE3D_TEST_LIBS settle3d_engine)
 settle3d_test(pack_tests
   pack/translation_pack_test.cpp
+  pack/rotation_pack_test.cpp
 )
 target_compile_definitions(pack_tests PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")

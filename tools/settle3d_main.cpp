@@ -39,6 +39,7 @@ struct RunArgs {
   std::int64_t max_grains = -1;
   int threads = 0;
   bool quiet = false;
+  std::int64_t trace_grain = -1;
 };
 
 int cmd_run(const RunArgs& args) {
@@ -50,6 +51,7 @@ int cmd_run(const RunArgs& args) {
   if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
   if (args.max_grains >= 0) options.max_grains = static_cast<std::uint64_t>(args.max_grains);
   options.threads = args.threads;
+  if (args.trace_grain >= 0) options.trace_grain = static_cast<std::uint64_t>(args.trace_grain);
   options.stop = &g_stop;
   const bool progress = !args.quiet && ::isatty(STDERR_FILENO);
   if (progress) {
@@ -108,6 +110,9 @@ int main(int argc, char** argv) {
   run->add_option("--threads", run_args.threads, "worker threads (default: all cores)")
       ->check(CLI::Range(1, 1024));
   run->add_flag("--quiet", run_args.quiet, "no progress line and no summary");
+  run->add_option("--trace-grain", run_args.trace_grain,
+                  "print every move of grain N (by drop order, from 0) and each jammed or capped grain")
+      ->check(CLI::NonNegativeNumber);
 
   std::string validate_scene;
   CLI::App* validate = app.add_subcommand("validate", "check a scene file and exit");

@@ -1,15 +1,372 @@
 #include "pathway.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "kernels/tolerances.h"
+#include "support_polygon.h"
+
 namespace s3d {
+namespace {
 
-Pathway::Pathway(const Scene& scene, VerticalDrop& drop) : scene_(scene), drop_(drop) {}
+constexpr double kPi = std::numbers::pi;
 
-PathwayResult Pathway::run(FallingGrain& grain) {
-  PathwayResult result;
+// Smallest angle in (0, 2 pi) where a cos t + b sin t = c, for a function that starts above c
+// (a > c); +inf if it never gets there.
+double first_crossing(double a, double b, double c) {
+  const double r = std::hypot(a, b);
+  if (!(r > 0.0) || std::fabs(c) > r) return std::numeric_limits<double>::infinity();
+  const double beta = std::atan2(b, a), alpha = std::acos(std::clamp(c / r, -1.0, 1.0));
+  double best = std::numeric_limits<double>::infinity();
+  for (double t : {beta - alpha, beta + alpha}) {
+    t = std::fmod(t, 2.0 * kPi);
+    if (t <= 0.0) t += 2.0 * kPi;
+    if (t > 0.0 && t < best) best = t;
+  }
+  return best;
+}
+
+// Vector v turned about unit axis a by t: v_par + v_perp cos t + (a x v) sin t. Returns the
+// coefficients of its y component: y(t) = y0 + yc cos t + ys sin t.
+struct TrigY {
+  double y0, yc, ys;
+};
+TrigY turning_y(Vec3 v, Vec3 a) {
+  const Vec3 par = kern::dot(v, a) * a;
+  const Vec3 perp = v - par;
+  return {par.y, perp.y, kern::cross(a, v).y};
+}
+
+}  // namespace
+
+void turn_grain(FallingGrain& grain, const RotationAxis& axis, double angle) {
+  const Eigen::AngleAxisd turn(angle, to_eigen(axis.direction));
+  const Eigen::Quaterniond q(turn);
+  const Vec3 cg = axis.origin + to_vec3(q * to_eigen(grain.cg() - axis.origin));
+  grain.set_pose(q * grain.orientation(), cg);
+}
+
+Pathway::Pathway(const Scene& scene, const SettledStore& store, const FiniteVolumeGrid& grid,
+                 VerticalDrop& drop, std::optional<std::uint64_t> trace_grain)
+    : scene_(scene), boundary_(Boundary::of(scene)), drop_(drop), trace_grain_(trace_grain) {
+  if (scene.rotation) {
+    finder_.emplace(store, grid, boundary_);
+    sweep_.emplace(store, grid, boundary_);
+  }
+}
+
+void Pathway::fall(FallingGrain& grain, PathwayResult& result) {
   const DropResult hit = drop_.drop(grain);
   grain.set_cg({grain.cg().x, hit.cg_y, grain.cg().z});
-  result.steps = 1;
-  return result;
+  ++result.translations;
+}
+
+// Pivot (eq. 7): about the horizontal axis through the contact, perpendicular to the vertical
+// plane through the contact and the CG, turning so that the CG goes down.
+bool Pathway::pivot_motion(const FallingGrain& grain, const Contact& c, Motion& m) const {
+  const double size = grain.spec().prototype.sieve_diameter;
+  Vec3 r = grain.cg() - c.point;
+  r.y = 0.0;
+  if (!(kern::norm(r) > 1e-9 * size)) {
+    // CG straight above the contact (apex on apex): an unstable balance. The grain tips the way
+    // the surface under it slopes; on a level surface, a direction fixed by the grain's index.
+    r = {c.normal.x, 0.0, c.normal.z};
+    if (!(kern::norm(r) > 1e-9)) {
+      const double angle = 2.399963229728653 * static_cast<double>(grain.spec().index);  // golden angle
+      r = {std::cos(angle), 0.0, std::sin(angle)};
+    }
+  }
+  m.axis.origin = c.point;
+  m.axis.direction = kern::normalized(Vec3{r.z, 0.0, -r.x});  // y x r: turning lowers the CG
+  finish_pivot(grain, c, m);
+  return m.lever > 0.0;
+}
+
+// Lever, descent rate and angle limits of a pivot whose axis is already set.
+void Pathway::finish_pivot(const FallingGrain& grain, const Contact& c, Motion& m) const {
+  const Vec3 u = grain.cg() - c.point;
+  const Vec3 ua = u - kern::dot(u, m.axis.direction) * m.axis.direction;
+  m.lever = kern::norm(ua);
+  m.descent = -kern::cross(m.axis.direction, ua).y;
+  // Lowest point of the CG's circle.
+  const TrigY cgy = turning_y(ua, m.axis.direction);
+  m.max_angle = first_crossing(cgy.yc, cgy.ys, -std::hypot(cgy.yc, cgy.ys));
+  if (!std::isfinite(m.max_angle)) m.max_angle = kPi;
+  // A support whose normal belongs to the grain turns with it; past horizontal it cannot push.
+  if (c.normal_moves) {
+    const TrigY ny = turning_y(c.normal, m.axis.direction);
+    if (ny.y0 + ny.yc > kern::kReleaseNormalY)  // bears now; a side contact never did
+      m.max_angle = std::min(m.max_angle, first_crossing(ny.yc, ny.ys, -kern::kReleaseNormalY - ny.y0));
+  }
+}
+
+// Turning about the axis moves every current contact off its surface, not into it. To first
+// order a contact at r from the axis moves with v = a x r; where v . n is (nearly) zero it slides
+// along the surface and the second order decides: the point's circle bends towards the axis, by
+// -r_perp theta^2 / 2, into the surface when r_perp . n > 0. The kernels' shadow rule ignores
+// such grazing starts, so motions that would curve into a current contact are refused here.
+bool Pathway::separates(const Motion& m, double size) const {
+  const double on_axis = kern::kContactMergeRel * size;
+  for (const Contact& c : contacts_) {
+    const Vec3 r = c.point - m.axis.origin;
+    const Vec3 v = kern::cross(m.axis.direction, r);
+    const double speed = kern::norm(v);
+    if (!(speed > on_axis)) continue;  // on the axis: it stays put
+    const double vn = kern::dot(v, c.normal);
+    if (vn > kern::kSeparationSine * speed) continue;
+    if (vn < -kern::kSeparationSine * speed) return false;
+    const Vec3 r_perp = r - kern::dot(r, m.axis.direction) * m.axis.direction;
+    if (kern::dot(r_perp, c.normal) > kern::kSeparationSine * kern::norm(r_perp)) return false;
+  }
+  return true;
+}
+
+// Pivot about contact i with the axis that lowers the CG fastest among those that let every
+// other contact separate: start from the steepest-descent axis and project out, one by one, the
+// directions that would push a contact in (a . ((c - p) x n) >= 0 for each contact c).
+bool Pathway::constrained_pivot(const FallingGrain& grain, std::size_t i, Motion& m) const {
+  const Contact& p = contacts_[i];
+  const double size = grain.spec().prototype.sieve_diameter;
+  const Vec3 d = grain.cg() - p.point;
+  const Vec3 g = kern::cross(d, Vec3{0, 1, 0});  // descent rate of the CG is a . g (want < 0)
+  Vec3 a = kern::normalized(-1.0 * g);
+  // Project out pushing directions, keeping a small margin on the separating side so that no
+  // contact is left exactly grazing.
+  constexpr double kMargin = 1e-6;
+  for (int pass = 0; pass < 3; ++pass) {
+    for (const Contact& c : contacts_) {
+      const Vec3 h = kern::cross(c.point - p.point, c.normal);
+      const double hn = kern::norm(h);
+      if (!(hn > kern::kContactMergeRel * size)) continue;  // on the axis through p
+      const double ah = kern::dot(a, h);
+      if (ah < kMargin * hn) a += ((kMargin * hn - ah) / (hn * hn)) * h;
+    }
+    a = kern::normalized(a);
+  }
+  if (!(kern::norm(a) > 0.0)) return false;
+  m.axis.origin = p.point;
+  m.axis.direction = a;
+  if (!(kern::dot(m.axis.direction, g) < -1e-9 * kern::norm(g)) || !separates(m, size)) return false;
+  finish_pivot(grain, p, m);
+  return m.lever > 0.0;
+}
+
+// Hinge (eq. 8): about the axis through two contacts, turning so that the CG goes down.
+bool Pathway::hinge_motion(const FallingGrain& grain, const Contact& c1, const Contact& c2, Motion& m) const {
+  const double size = grain.spec().prototype.sieve_diameter;
+  Vec3 a = c2.point - c1.point;
+  if (!(kern::norm(a) > 1e-9 * size)) return false;
+  a = kern::normalized(a);
+  const Vec3 u0 = grain.cg() - c1.point;
+  const Vec3 foot = c1.point + kern::dot(u0, a) * a;
+  const Vec3 u = grain.cg() - foot;
+  double descent = kern::cross(a, u).y;
+  if (descent > 0.0) {
+    a = -1.0 * a;
+    descent = -descent;
+  }
+  if (!(descent < -1e-12 * kern::norm(u))) return false;  // no torque about this axis
+  m.axis.origin = c1.point;
+  m.axis.direction = a;
+  m.lever = kern::norm(u);
+  m.descent = -descent;
+  const TrigY cgy = turning_y(u, a);
+  m.max_angle = first_crossing(cgy.yc, cgy.ys, -std::hypot(cgy.yc, cgy.ys));
+  if (!std::isfinite(m.max_angle)) m.max_angle = kPi;
+  for (const Contact* c : {&c1, &c2}) {
+    if (!c->normal_moves) continue;
+    const TrigY ny = turning_y(c->normal, a);
+    if (ny.y0 + ny.yc > kern::kReleaseNormalY)  // bears now; a side contact never did
+      m.max_angle = std::min(m.max_angle, first_crossing(ny.yc, ny.ys, -kern::kReleaseNormalY - ny.y0));
+  }
+  // For a tilted axis the CG's projection moves along the edge as the grain turns; once it
+  // passes an end, that end would have to pull: the hinge becomes a pivot (next decision).
+  const double ex = c2.point.x - c1.point.x, ez = c2.point.z - c1.point.z;
+  const double ee = ex * ex + ez * ez;
+  if (ee > 0.0) {
+    const Vec3 w = kern::cross(a, u);
+    const double tf = ((foot.x - c1.point.x) * ex + (foot.z - c1.point.z) * ez) / ee;
+    const double tc = (u.x * ex + u.z * ez) / ee, ts = (w.x * ex + w.z * ez) / ee;
+    // tau(t) = tf + tc cos t + ts sin t, now inside (0, 1).
+    const double tau0 = tf + tc;
+    if (tau0 > 0.0 && tau0 < 1.0) {
+      m.max_angle = std::min(m.max_angle, first_crossing(-tc, -ts, tf));             // tau -> 0
+      m.max_angle = std::min(m.max_angle, first_crossing(tc, ts, 1.0 - tf));         // tau -> 1
+    }
+  }
+  return true;
+}
+
+// How far the grain can turn by the motion before its first contact (or its limit); 0 when it
+// is blocked at once.
+double Pathway::free_angle(const FallingGrain& grain, const Motion& m) {
+  const double size = grain.spec().prototype.sieve_diameter;
+  const double tol = kern::kContactRelTol * size;
+  if (!(m.max_angle * m.lever > tol) || !separates(m, size)) return 0.0;
+  const SweepResult hit = sweep_->sweep(grain, m.axis, m.max_angle);
+  const double angle = std::min(hit.angle, m.max_angle);
+  if (trace_)
+    std::fprintf(stderr, "  turn about %.9g %.9g %.9g dir %.6f %.6f %.6f, up to %.6g rad, lever %.4g mm: contact at %.6g rad (kind %d, other %u)\n",
+                 m.axis.origin.x, m.axis.origin.y, m.axis.origin.z, m.axis.direction.x, m.axis.direction.y,
+                 m.axis.direction.z, m.max_angle, m.lever, hit.angle, int(hit.kind), hit.other);
+  return angle * m.lever > tol ? angle : 0.0;
+}
+
+double Pathway::cg_drop(const FallingGrain& grain, const Motion& m, double angle) {
+  const Eigen::AngleAxisd turn(angle, to_eigen(m.axis.direction));
+  const Vec3 cg = m.axis.origin + to_vec3(turn * to_eigen(grain.cg() - m.axis.origin));
+  return grain.cg().y - cg.y;
+}
+
+bool Pathway::try_turn(FallingGrain& grain, const Motion& m) {
+  const double angle = free_angle(grain, m);
+  if (!(angle > 0.0)) return false;
+  turn_grain(grain, m.axis, angle);
+  return true;
+}
+
+
+bool Pathway::slides_off(const std::vector<Vec3>& points, const std::vector<int>& hull, Vec3 cg) const {
+  if (!scene_.sliding || hull.size() < 3) return false;
+  // The contact triangle under the CG: a fan triangle of the support polygon containing it.
+  auto side = [](Vec3 o, Vec3 a, Vec3 p) { return (a.x - o.x) * (p.z - o.z) - (a.z - o.z) * (p.x - o.x); };
+  std::size_t pick = 1;
+  for (std::size_t i = 1; i + 1 < hull.size(); ++i) {
+    const Vec3 a = points[hull[0]], b = points[hull[i]], c = points[hull[i + 1]];
+    if (side(a, b, cg) >= 0.0 && side(b, c, cg) >= 0.0 && side(c, a, cg) >= 0.0) {
+      pick = i;
+      break;
+    }
+  }
+  const double slope = contact_plane_slope(points[hull[0]], points[hull[pick]], points[hull[pick + 1]]);
+  return slope > scene_.friction_angle_deg * kPi / 180.0;
+}
+
+PathwayResult Pathway::run(FallingGrain& grain) {
+  trace_ = trace_grain_ && *trace_grain_ == grain.spec().index;
+  PathwayResult result;
+  fall(grain, result);
+  if (!scene_.rotation) return result;  // "t" models settle at the first contact
+
+  const double size = grain.spec().prototype.sieve_diameter;
+  const double tol = kern::kContactRelTol * size;
+  std::vector<Vec3> points;
+  std::vector<const Contact*> supports;
+  // Progress: over every window of kProgressWindow moves the CG must come down by at least
+  // kProgressRel x the grain size. A grain that only creeps (turning by tiny angles between the
+  // contacts of a face it leans on: the model has no sliding along faces) is stuck, not moving.
+  constexpr std::uint32_t kProgressWindow = 64;
+  constexpr double kProgressRel = 1e-2;
+  double window_start_y = grain.cg().y;
+  while (true) {
+    const std::uint32_t moves = result.translations + result.rotations;
+    if (moves >= scene_.max_steps) {
+      result.forced_stop = true;
+      return result;
+    }
+    if (moves % kProgressWindow == 0) {
+      if (moves > 0 && window_start_y - grain.cg().y < kProgressRel * size) {
+        result.outcome = Outcome::removed_jammed;
+        return result;
+      }
+      window_start_y = grain.cg().y;
+    }
+    finder_->find(grain, contacts_);
+    if (trace_) {
+      std::fprintf(stderr, "grain %llu move %u: cg %.9g %.9g %.9g, %zu contacts\n",
+                   (unsigned long long)grain.spec().index,
+                   result.translations + result.rotations, grain.cg().x, grain.cg().y, grain.cg().z,
+                   contacts_.size());
+      for (const Contact& c : contacts_)
+        std::fprintf(stderr, "  contact kind %d other %u at %.9g %.9g %.9g n %.4f %.4f %.4f moves %d\n", int(c.kind),
+                     c.other, c.point.x, c.point.y, c.point.z, c.normal.x, c.normal.y, c.normal.z, int(c.normal_moves));
+    }
+    bool on_floor = false, on_wall = false;
+    for (const Contact& c : contacts_) {
+      on_floor |= c.kind == ContactKind::floor;
+      on_wall |= c.kind == ContactKind::wall;
+    }
+    if (on_floor && scene_.floor == FloorMode::stop) return result;  // paper: the floor settles
+    if (on_wall && scene_.sides == SidesMode::stop) return result;   // paper: a wall stops it
+
+    // The support polygon is made of all contact points, as in the paper (section 5): a grain
+    // may lean on a steep or even slightly overhanging face, or on a frictionless wall. It falls
+    // again only when no contact bears on a face from below (section 11).
+    supports.clear();
+    points.clear();
+    bool bears = false;
+    for (const Contact& c : contacts_) {
+      supports.push_back(&c);
+      points.push_back(c.point);
+      bears |= c.normal.y > kern::kReleaseNormalY;
+    }
+    if (!bears) {
+      // No contact clearly bears: try to fall. The drop applies the same facing tests to every
+      // feature pair, so it is the judge: if it cannot move, something does bear.
+      const double before = grain.cg().y;
+      fall(grain, result);
+      if (before - grain.cg().y > tol) continue;
+      grain.set_cg({grain.cg().x, before, grain.cg().z});
+      if (contacts_.empty()) {
+        result.outcome = Outcome::removed_jammed;
+        return result;
+      }
+    }
+    const SupportDecision d = decide_support(points, grain.cg(), tol);
+    if (d.kind == SupportDecision::Kind::stable) {
+      if (slides_off(points, d.hull, grain.cg())) result.outcome = Outcome::removed_sliding;
+      return result;
+    }
+    // Tip about the nearest part of the support polygon; if that is blocked at once, try the
+    // other pivots and hinges, most torque first.
+    std::vector<Motion> motions;
+    Motion m;
+    if (d.kind == SupportDecision::Kind::hinge && hinge_motion(grain, *supports[d.a], *supports[d.b], m))
+      motions.push_back(m);
+    else if (pivot_motion(grain, *supports[d.a], m))
+      motions.push_back(m);
+    bool turned = !motions.empty() && try_turn(grain, motions.front());
+    if (!turned) {
+      // Blocked at once: the other contacts do not let the grain tip that way. Try motions that
+      // lower the CG while every current contact separates (to first order): pivots whose axis
+      // is turned away from the blocking contacts, and hinges through any two contacts.
+      std::vector<Motion> others;
+      for (std::size_t i = 0; i < supports.size(); ++i) {
+        if (constrained_pivot(grain, i, m)) others.push_back(m);
+        for (std::size_t j = i + 1; j < supports.size(); ++j)
+          if (hinge_motion(grain, *supports[i], *supports[j], m)) others.push_back(m);
+      }
+      // Of the most promising few, take the one that brings the CG down the most before its
+      // first contact: a motion that is free only for a hair's breadth would just hand the grain
+      // back and forth between two contacts.
+      std::stable_sort(others.begin(), others.end(),
+                       [](const Motion& x, const Motion& y) { return x.descent > y.descent; });
+      double best_drop = kern::kContactRelTol * size;
+      double best_angle = 0.0;
+      const Motion* best = nullptr;
+      for (std::size_t k = 0; k < others.size() && k < 8; ++k) {
+        const double angle = free_angle(grain, others[k]);
+        if (!(angle > 0.0)) continue;
+        const double drop = cg_drop(grain, others[k], angle);
+        if (drop > best_drop) {
+          best_drop = drop;
+          best_angle = angle;
+          best = &others[k];
+        }
+      }
+      if (best) {
+        turn_grain(grain, best->axis, best_angle);
+        turned = true;
+      }
+    }
+    if (!turned) {
+      result.outcome = Outcome::removed_jammed;
+      return result;
+    }
+    ++result.rotations;
+  }
 }
 
 }  // namespace s3d

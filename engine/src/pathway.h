@@ -1,10 +1,31 @@
-// The pathway of one grain (paper section 11): from creation to rest. Translation-only scenes
-// ("t" models) drop the grain once and it settles at its first contact, as in the paper.
+// The pathway of one grain (paper section 11): from creation to rest.
+//
+//   fall --> contacts --> stable? ----------------------------------------> rest (or slide off)
+//    ^          |  no supports: fall again
+//    |          v
+//    |     tip about the support polygon's nearest part to the CG (support_polygon.h):
+//    |       one contact: pivot (eq. 7), two: hinge (eq. 8), the others lose contact
+//    |          |
+//    |     turn until the first new contact (rotation_sweep.h), or until the turn would carry
+//    |     the grain off its support: a support whose normal turns past horizontal can no longer
+//    |     push; a hinge whose CG projection passes an end needs that end to pull; the CG reaches
+//    |     the bottom of its circle. Then contacts are recomputed and the loop goes on.
+//    +---------- (translation and rotation alternate until the grain is stable)
+//
+// Translation-only scenes ("t" models) stop at the first contact, as in the paper. Contacts are
+// recomputed from the geometry after every move (contact_finder.h). Every grain ends in at most
+// run.max_steps moves; grains that reach the cap stay where they are and are counted as forced
+// stops. A grain whose every downhill motion is blocked immediately (wedged under an overhang) is
+// removed and counted (docs/pathway.md).
 #pragma once
 
 #include <cstdint>
+#include <optional>
 
+#include "boundary.h"
+#include "contact_finder.h"
 #include "falling_grain.h"
+#include "rotation_sweep.h"
 #include "settle3d/scene.h"
 #include "vertical_drop.h"
 
@@ -18,19 +39,52 @@ enum class Outcome {
 
 struct PathwayResult {
   Outcome outcome = Outcome::settled;
-  std::uint32_t steps = 0;  // translations + rotations
+  std::uint32_t translations = 0, rotations = 0;
   bool forced_stop = false;  // hit the step cap (kept where it stopped)
 };
 
 class Pathway {
  public:
-  Pathway(const Scene& scene, VerticalDrop& drop);
+  // trace_grain: stream index of a grain whose every move is printed to stderr (diagnostics).
+  Pathway(const Scene& scene, const SettledStore& store, const FiniteVolumeGrid& grid,
+          VerticalDrop& drop, std::optional<std::uint64_t> trace_grain = std::nullopt);
 
   PathwayResult run(FallingGrain& grain);
 
+  // Rotation machinery, set up only for scenes with "rotation" (null otherwise).
+  const RotationSweep* sweep() const { return sweep_ ? &*sweep_ : nullptr; }
+
  private:
+  struct Motion {
+    RotationAxis axis;
+    double max_angle = 0.0;
+    double lever = 0.0;    // distance of the CG from the axis
+    double descent = 0.0;  // how fast the CG goes down, mm per radian at the start
+  };
+
+  void fall(FallingGrain& grain, PathwayResult& result);
+  bool pivot_motion(const FallingGrain& grain, const Contact& c, Motion& m) const;
+  void finish_pivot(const FallingGrain& grain, const Contact& c, Motion& m) const;
+  bool hinge_motion(const FallingGrain& grain, const Contact& c1, const Contact& c2, Motion& m) const;
+  bool constrained_pivot(const FallingGrain& grain, std::size_t i, Motion& m) const;
+  bool separates(const Motion& m, double size) const;
+  // Turns the grain by the motion up to its first contact; false when blocked at once.
+  bool try_turn(FallingGrain& grain, const Motion& m);
+  double free_angle(const FallingGrain& grain, const Motion& m);
+  static double cg_drop(const FallingGrain& grain, const Motion& m, double angle);
+  bool slides_off(const std::vector<Vec3>& points, const std::vector<int>& hull, Vec3 cg) const;
+
   const Scene& scene_;
+  Boundary boundary_;
   VerticalDrop& drop_;
+  std::optional<ContactFinder> finder_;
+  std::optional<RotationSweep> sweep_;
+  ContactSet contacts_;
+  std::optional<std::uint64_t> trace_grain_;
+  bool trace_ = false;
 };
+
+// Rotates the grain about an axis through a point by `angle` (right-handed about the direction).
+void turn_grain(FallingGrain& grain, const RotationAxis& axis, double angle);
 
 }  // namespace s3d

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 
 #include "falling_grain.h"
 #include "finite_volume_grid.h"
@@ -74,7 +76,7 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
                         scene.sides == SidesMode::periodic);
   RayIndex rays(store, origin);
   VerticalDrop drop(store, grid, options.use_ray_bound ? &rays : nullptr, origin.y);
-  Pathway pathway(scene, drop);
+  Pathway pathway(scene, store, grid, drop, options.trace_grain);
   GrainStream stream(scene, library);
 
   RunStats stats;
@@ -92,15 +94,28 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
     const GrainSpec spec = stream.next();
     FallingGrain grain(spec, library.topology);
     const PathwayResult path = pathway.run(grain);
-    stats.translations += path.steps;
-    if (path.forced_stop) ++stats.forced_stops;
+    stats.translations += path.translations;
+    stats.rotations += path.rotations;
+    if (path.forced_stop) {
+      if (options.trace_grain) std::fprintf(stderr, "grain %llu: forced stop\n", (unsigned long long)spec.index);
+      ++stats.forced_stops;
+    }
     if (path.outcome == Outcome::removed_sliding) {
       ++stats.removed_sliding;
       continue;
     }
     if (path.outcome == Outcome::removed_jammed) {
+      if (options.trace_grain) std::fprintf(stderr, "grain %llu: jammed, removed\n", (unsigned long long)spec.index);
       ++stats.removed_jammed;
       continue;
+    }
+    if (scene.sides == SidesMode::periodic) {
+      // Store the grain at the image whose CG lies inside the box (the grid indexes by CG; the
+      // other images are found as periodic offsets).
+      Vec3 cg = grain.cg();
+      cg.x -= size.x * std::floor((cg.x - origin.x) / size.x);
+      cg.z -= size.z * std::floor((cg.z - origin.z) / size.z);
+      grain.set_cg(cg);
     }
     grain.world_vertices(world);
     SettledGrain rec;
@@ -117,7 +132,7 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
     rec.cg = grain.cg();
     rec.orientation = grain.orientation();
     for (const Vec3& v : world) rec.bounds.grow(v);
-    rec.steps = path.steps;
+    rec.steps = path.translations + path.rotations;
     const std::uint32_t id = store.add(rec, world);
     grid.insert(id, rec.cg);
     rays.update();

@@ -23,6 +23,9 @@ struct RunOptions {
   std::optional<std::uint64_t> max_grains;  // overrides [run] max_grains
   int threads = 0;                          // 0: all cores
   bool use_ray_bound = true;                // Embree preselection (off only for benchmarks)
+  // Diagnostics: print every move of the grain with this stream index to stderr, and a line for
+  // each grain that is jammed or stopped by the step cap.
+  std::optional<std::uint64_t> trace_grain;
   // Called from the simulating thread about every progress_interval_s; keep it cheap.
   std::function<void(const Progress&)> progress;
   double progress_interval_s = 0.5;

@@ -1,0 +1,144 @@
+#include "contact_finder.h"
+
+#include <cmath>
+
+#include "kernels/proximity.h"
+#include "kernels/tolerances.h"
+
+namespace s3d {
+
+ContactFinder::ContactFinder(const SettledStore& store, const FiniteVolumeGrid& grid,
+                             const Boundary& boundary)
+    : store_(store), grid_(grid), boundary_(boundary) {}
+
+void ContactFinder::add(ContactSet& raw, Vec3 point, Vec3 normal, ContactKind kind,
+                        std::uint32_t other, bool normal_moves) const {
+  raw.push_back({point, kern::normalized(normal), kind, other, normal_moves});
+}
+
+void ContactFinder::find(const FallingGrain& grain, ContactSet& out) {
+  out.clear();
+  raw_.clear();
+  const Topology& topo = grain.topology();
+  const double size = grain.spec().prototype.sieve_diameter;
+  const double tol = kern::kContactRelTol * size;
+  const double tol2 = tol * tol;
+  grain.world_vertices(world_);
+  Aabb bounds;
+  for (const Vec3& v : world_) bounds.grow(v);
+  const Aabb reach = bounds.expanded(tol);
+
+  // Floor and walls: vertices within the tolerance of the plane.
+  if (bounds.lo.y <= boundary_.floor_y() + tol) {
+    for (const Vec3& v : world_)
+      if (v.y <= boundary_.floor_y() + tol) add(raw_, v, {0, 1, 0}, ContactKind::floor, 0, false);
+  }
+  if (boundary_.has_walls()) {
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 n = boundary_.wall_normal(k);
+      const double c = boundary_.wall_offset(k);
+      for (const Vec3& v : world_)
+        if (kern::dot(n, v) <= c + tol) add(raw_, v, n, ContactKind::wall, std::uint32_t(k), false);
+    }
+  }
+
+  // Settled grains near the moving one.
+  tri_box_.resize(topo.triangles.size());
+  for (std::size_t t = 0; t < topo.triangles.size(); ++t) {
+    Aabb b;
+    for (std::uint32_t k : topo.triangles[t].v) b.grow(world_[k]);
+    tri_box_[t] = b.expanded(tol);
+  }
+  candidates_.clear();
+  grid_.query(reach, store_, candidates_);
+  const std::uint32_t per = store_.triangles_per_patch();
+  for (const CandidateGrain& c : candidates_) {
+    const std::uint32_t g = c.id;
+    const Vec3 o = c.offset;
+    settled_.resize(store_.vertices_per_grain());
+    for (std::uint32_t i = 0; i < store_.vertices_per_grain(); ++i) settled_[i] = store_.vertex(g, i) + o;
+    for (std::uint32_t p = 0; p < store_.patches_per_grain(); ++p) {
+      if (!store_.patch_bounds(g, p).translated(o).overlaps(reach)) continue;
+      for (std::uint32_t st = p * per; st < (p + 1) * per; ++st) {
+        const Triangle& tri = topo.triangles[st];
+        const Vec3 a = settled_[tri.v[0]], b = settled_[tri.v[1]], d = settled_[tri.v[2]];
+        Aabb sb;
+        sb.grow(a);
+        sb.grow(b);
+        sb.grow(d);
+        if (!sb.overlaps(reach)) continue;
+        const Aabb sbt = sb.expanded(tol);
+        // Moving vertices on this settled face.
+        for (const Vec3& v : world_) {
+          if (v.x < sbt.lo.x || v.x > sbt.hi.x || v.y < sbt.lo.y || v.y > sbt.hi.y || v.z < sbt.lo.z || v.z > sbt.hi.z)
+            continue;
+          const kern::ClosestPoint q = kern::closest_point_triangle(v, a, b, d);
+          if (q.dist2 <= tol2) add(raw_, 0.5 * (v + q.point), store_.normal(g, st), ContactKind::grain, g, false);
+        }
+        // This face's vertices and edges against the moving grain's faces and edges.
+        for (std::size_t mt = 0; mt < topo.triangles.size(); ++mt) {
+          if (!tri_box_[mt].overlaps(sb)) continue;
+          const Triangle& mtri = topo.triangles[mt];
+          const Vec3 ma = world_[mtri.v[0]], mb = world_[mtri.v[1]], mc = world_[mtri.v[2]];
+          for (int k = 0; k < 3; ++k) {
+            // A settled vertex is met again from each of its faces; the merge below keeps one.
+            const Vec3 w = settled_[tri.v[k]];
+            const kern::ClosestPoint q = kern::closest_point_triangle(w, ma, mb, mc);
+            if (q.dist2 <= tol2)
+              add(raw_, 0.5 * (w + q.point), -1.0 * grain.normals()[mt], ContactKind::grain, g, true);
+          }
+          for (int ke = 0; ke < 3; ++ke) {
+            const Edge& se = topo.edges[topo.triangle_edges[st][ke]];
+            const Vec3 s0 = settled_[se.v[0]], s1 = settled_[se.v[1]];
+            for (int km = 0; km < 3; ++km) {
+              const Edge& me = topo.edges[topo.triangle_edges[mt][km]];
+              const Vec3 m0 = world_[me.v[0]], m1 = world_[me.v[1]];
+              const kern::ClosestSegments cs = kern::closest_points_segments(m0, m1, s0, s1);
+              if (cs.dist2 > tol2) continue;
+              // Ends touching are vertex-face contacts, found above.
+              if (cs.s <= 0.0 || cs.s >= 1.0 || cs.t <= 0.0 || cs.t >= 1.0) continue;
+              // Normal across both edges, out of the settled solid (as the drop's post-selection).
+              const Vec3 outward = store_.normal(g, se.tri[0]) + store_.normal(g, se.tri[1]);
+              const Vec3 s10 = s1 - s0;
+              Vec3 n = kern::cross(m1 - m0, s10);
+              if (!(kern::norm(n) > kern::kParallelSine * kern::norm(m1 - m0) * kern::norm(s10)))
+                n = outward - (kern::dot(outward, s10) / kern::norm2(s10)) * s10;
+              if (kern::dot(n, outward) < 0.0) n = -1.0 * n;
+              add(raw_, 0.5 * (cs.on_first + cs.on_second), n, ContactKind::grain, g, false);
+            }
+          }
+        }
+      }
+    }
+  }
+
+  // One contact per touching spot: raw contacts closer than the merge radius to a kept one (same
+  // obstacle) join it; the normal becomes the mean of the members' normals (at a vertex or an
+  // edge of the obstacle, between its faces' normals).
+  const double merge = kern::kContactMergeRel * size;
+  std::vector<Vec3> normal_sum;
+  std::vector<int> members;
+  for (const Contact& c : raw_) {
+    bool merged = false;
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      if (out[k].kind != c.kind || out[k].other != c.other) continue;
+      if (kern::norm2(out[k].point - c.point) > merge * merge) continue;
+      normal_sum[k] += c.normal;
+      out[k].normal_moves = out[k].normal_moves && c.normal_moves;
+      ++members[k];
+      merged = true;
+      break;
+    }
+    if (!merged) {
+      out.push_back(c);
+      normal_sum.push_back(c.normal);
+      members.push_back(1);
+    }
+  }
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const Vec3 n = kern::normalized(normal_sum[k]);
+    if (kern::norm2(n) > 0.0) out[k].normal = n;
+  }
+}
+
+}  // namespace s3d
