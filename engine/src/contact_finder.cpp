@@ -6,6 +6,13 @@
 #include "kernels/tolerances.h"
 
 namespace s3d {
+namespace {
+
+bool inside(Vec3 p, const Aabb& b) {
+  return p.x >= b.lo.x && p.x <= b.hi.x && p.y >= b.lo.y && p.y <= b.hi.y && p.z >= b.lo.z && p.z <= b.hi.z;
+}
+
+}  // namespace
 
 ContactFinder::ContactFinder(const SettledStore& store, const FiniteVolumeGrid& grid,
                              const Boundary& boundary)
@@ -42,22 +49,26 @@ void ContactFinder::find(const FallingGrain& grain, ContactSet& out) {
     }
   }
 
-  // Settled grains near the moving one.
+  // Settled grains near the moving one. The moving grain's triangles are grouped in patches
+  // (as in the store), so a settled triangle meets a few patch boxes, then their triangles.
+  const std::uint32_t per = store_.triangles_per_patch();
+  const std::uint32_t patches = store_.patches_per_grain();
   tri_box_.resize(topo.triangles.size());
+  patch_box_.assign(patches, Aabb{});
   for (std::size_t t = 0; t < topo.triangles.size(); ++t) {
     Aabb b;
     for (std::uint32_t k : topo.triangles[t].v) b.grow(world_[k]);
     tri_box_[t] = b.expanded(tol);
+    patch_box_[t / per].grow(tri_box_[t]);
   }
   candidates_.clear();
   grid_.query(reach, store_, candidates_);
-  const std::uint32_t per = store_.triangles_per_patch();
   for (const CandidateGrain& c : candidates_) {
     const std::uint32_t g = c.id;
     const Vec3 o = c.offset;
     settled_.resize(store_.vertices_per_grain());
     for (std::uint32_t i = 0; i < store_.vertices_per_grain(); ++i) settled_[i] = store_.vertex(g, i) + o;
-    for (std::uint32_t p = 0; p < store_.patches_per_grain(); ++p) {
+    for (std::uint32_t p = 0; p < patches; ++p) {
       if (!store_.patch_bounds(g, p).translated(o).overlaps(reach)) continue;
       for (std::uint32_t st = p * per; st < (p + 1) * per; ++st) {
         const Triangle& tri = topo.triangles[st];
@@ -68,43 +79,47 @@ void ContactFinder::find(const FallingGrain& grain, ContactSet& out) {
         sb.grow(d);
         if (!sb.overlaps(reach)) continue;
         const Aabb sbt = sb.expanded(tol);
-        // Moving vertices on this settled face.
-        for (const Vec3& v : world_) {
-          if (v.x < sbt.lo.x || v.x > sbt.hi.x || v.y < sbt.lo.y || v.y > sbt.hi.y || v.z < sbt.lo.z || v.z > sbt.hi.z)
-            continue;
-          const kern::ClosestPoint q = kern::closest_point_triangle(v, a, b, d);
-          if (q.dist2 <= tol2) add(raw_, 0.5 * (v + q.point), store_.normal(g, st), ContactKind::grain, g, false);
-        }
-        // This face's vertices and edges against the moving grain's faces and edges.
-        for (std::size_t mt = 0; mt < topo.triangles.size(); ++mt) {
-          if (!tri_box_[mt].overlaps(sb)) continue;
-          const Triangle& mtri = topo.triangles[mt];
-          const Vec3 ma = world_[mtri.v[0]], mb = world_[mtri.v[1]], mc = world_[mtri.v[2]];
-          for (int k = 0; k < 3; ++k) {
-            // A settled vertex is met again from each of its faces; the merge below keeps one.
-            const Vec3 w = settled_[tri.v[k]];
-            const kern::ClosestPoint q = kern::closest_point_triangle(w, ma, mb, mc);
-            if (q.dist2 <= tol2)
-              add(raw_, 0.5 * (w + q.point), -1.0 * grain.normals()[mt], ContactKind::grain, g, true);
-          }
-          for (int ke = 0; ke < 3; ++ke) {
-            const Edge& se = topo.edges[topo.triangle_edges[st][ke]];
-            const Vec3 s0 = settled_[se.v[0]], s1 = settled_[se.v[1]];
-            for (int km = 0; km < 3; ++km) {
-              const Edge& me = topo.edges[topo.triangle_edges[mt][km]];
-              const Vec3 m0 = world_[me.v[0]], m1 = world_[me.v[1]];
-              const kern::ClosestSegments cs = kern::closest_points_segments(m0, m1, s0, s1);
-              if (cs.dist2 > tol2) continue;
-              // Ends touching are vertex-face contacts, found above.
-              if (cs.s <= 0.0 || cs.s >= 1.0 || cs.t <= 0.0 || cs.t >= 1.0) continue;
-              // Normal across both edges, out of the settled solid (as the drop's post-selection).
-              const Vec3 outward = store_.normal(g, se.tri[0]) + store_.normal(g, se.tri[1]);
-              const Vec3 s10 = s1 - s0;
-              Vec3 n = kern::cross(m1 - m0, s10);
-              if (!(kern::norm(n) > kern::kParallelSine * kern::norm(m1 - m0) * kern::norm(s10)))
-                n = outward - (kern::dot(outward, s10) / kern::norm2(s10)) * s10;
-              if (kern::dot(n, outward) < 0.0) n = -1.0 * n;
-              add(raw_, 0.5 * (cs.on_first + cs.on_second), n, ContactKind::grain, g, false);
+        for (std::uint32_t mp = 0; mp < patches; ++mp) {
+          if (!patch_box_[mp].overlaps(sb)) continue;
+          for (std::uint32_t mt = mp * per; mt < (mp + 1) * per; ++mt) {
+            if (!tri_box_[mt].overlaps(sb)) continue;
+            const Triangle& mtri = topo.triangles[mt];
+            const Vec3 ma = world_[mtri.v[0]], mb = world_[mtri.v[1]], mc = world_[mtri.v[2]];
+            for (int k = 0; k < 3; ++k) {
+              // The moving triangle's corners on the settled face, and the settled face's corners
+              // on the moving triangle. A vertex is met again from each of its triangles; the
+              // merge below keeps one.
+              const Vec3 v = world_[mtri.v[k]];
+              if (inside(v, sbt)) {
+                const kern::ClosestPoint q = kern::closest_point_triangle(v, a, b, d);
+                if (q.dist2 <= tol2) add(raw_, 0.5 * (v + q.point), store_.normal(g, st), ContactKind::grain, g, false);
+              }
+              const Vec3 w = settled_[tri.v[k]];
+              if (inside(w, tri_box_[mt])) {
+                const kern::ClosestPoint q = kern::closest_point_triangle(w, ma, mb, mc);
+                if (q.dist2 <= tol2)
+                  add(raw_, 0.5 * (w + q.point), -1.0 * grain.normals()[mt], ContactKind::grain, g, true);
+              }
+            }
+            for (int ke = 0; ke < 3; ++ke) {
+              const Edge& se = topo.edges[topo.triangle_edges[st][ke]];
+              const Vec3 s0 = settled_[se.v[0]], s1 = settled_[se.v[1]];
+              for (int km = 0; km < 3; ++km) {
+                const Edge& me = topo.edges[topo.triangle_edges[mt][km]];
+                const Vec3 m0 = world_[me.v[0]], m1 = world_[me.v[1]];
+                const kern::ClosestSegments cs = kern::closest_points_segments(m0, m1, s0, s1);
+                if (cs.dist2 > tol2) continue;
+                // Ends touching are vertex-face contacts, found above.
+                if (cs.s <= 0.0 || cs.s >= 1.0 || cs.t <= 0.0 || cs.t >= 1.0) continue;
+                // Normal across both edges, out of the settled solid (as the drop's post-selection).
+                const Vec3 outward = store_.normal(g, se.tri[0]) + store_.normal(g, se.tri[1]);
+                const Vec3 s10 = s1 - s0;
+                Vec3 n = kern::cross(m1 - m0, s10);
+                if (!(kern::norm(n) > kern::kParallelSine * kern::norm(m1 - m0) * kern::norm(s10)))
+                  n = outward - (kern::dot(outward, s10) / kern::norm2(s10)) * s10;
+                if (kern::dot(n, outward) < 0.0) n = -1.0 * n;
+                add(raw_, 0.5 * (cs.on_first + cs.on_second), n, ContactKind::grain, g, false);
+              }
             }
           }
         }

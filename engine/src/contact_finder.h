@@ -32,7 +32,7 @@ class ContactFinder {
   const FiniteVolumeGrid& grid_;
   Boundary boundary_;
   std::vector<Vec3> world_;
-  std::vector<Aabb> tri_box_;
+  std::vector<Aabb> tri_box_, patch_box_;
   std::vector<CandidateGrain> candidates_;
   std::vector<Vec3> settled_;
   ContactSet raw_;

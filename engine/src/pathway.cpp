@@ -16,7 +16,7 @@ constexpr double kPi = std::numbers::pi;
 // Smallest angle in (0, 2 pi) where a cos t + b sin t = c, for a function that starts above c
 // (a > c); +inf if it never gets there.
 double first_crossing(double a, double b, double c) {
-  const double r = std::hypot(a, b);
+  const double r = std::sqrt(a * a + b * b);
   if (!(r > 0.0) || std::fabs(c) > r) return std::numeric_limits<double>::infinity();
   const double beta = std::atan2(b, a), alpha = std::acos(std::clamp(c / r, -1.0, 1.0));
   double best = std::numeric_limits<double>::infinity();
@@ -92,7 +92,7 @@ void Pathway::finish_pivot(const FallingGrain& grain, const Contact& c, Motion& 
   m.descent = -kern::cross(m.axis.direction, ua).y;
   // Lowest point of the CG's circle.
   const TrigY cgy = turning_y(ua, m.axis.direction);
-  m.max_angle = first_crossing(cgy.yc, cgy.ys, -std::hypot(cgy.yc, cgy.ys));
+  m.max_angle = first_crossing(cgy.yc, cgy.ys, -std::sqrt(cgy.yc * cgy.yc + cgy.ys * cgy.ys));
   if (!std::isfinite(m.max_angle)) m.max_angle = kPi;
   // A support whose normal belongs to the grain turns with it; past horizontal it cannot push.
   if (c.normal_moves) {
@@ -173,7 +173,7 @@ bool Pathway::hinge_motion(const FallingGrain& grain, const Contact& c1, const C
   m.lever = kern::norm(u);
   m.descent = -descent;
   const TrigY cgy = turning_y(u, a);
-  m.max_angle = first_crossing(cgy.yc, cgy.ys, -std::hypot(cgy.yc, cgy.ys));
+  m.max_angle = first_crossing(cgy.yc, cgy.ys, -std::sqrt(cgy.yc * cgy.yc + cgy.ys * cgy.ys));
   if (!std::isfinite(m.max_angle)) m.max_angle = kPi;
   for (const Contact* c : {&c1, &c2}) {
     if (!c->normal_moves) continue;
@@ -205,7 +205,7 @@ double Pathway::free_angle(const FallingGrain& grain, const Motion& m) {
   const double size = grain.spec().prototype.sieve_diameter;
   const double tol = kern::kContactRelTol * size;
   if (!(m.max_angle * m.lever > tol) || !separates(m, size)) return 0.0;
-  const SweepResult hit = sweep_->sweep(grain, m.axis, m.max_angle);
+  const SweepResult hit = sweep_->sweep(grain, m.axis, m.max_angle, contacts_);
   const double angle = std::min(hit.angle, m.max_angle);
   if (trace_)
     std::fprintf(stderr, "  turn about %.9g %.9g %.9g dir %.6f %.6f %.6f, up to %.6g rad, lever %.4g mm: contact at %.6g rad (kind %d, other %u)\n",

@@ -15,6 +15,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "angular_arc.h"
+#include "axial_bins.h"
 #include "boundary.h"
 #include "contact.h"
 #include "falling_grain.h"
@@ -43,8 +45,11 @@ class RotationSweep {
  public:
   RotationSweep(const SettledStore& store, const FiniteVolumeGrid& grid, const Boundary& boundary);
 
-  // First contact when turning the grain about `axis` by up to max_angle.
-  SweepResult sweep(const FallingGrain& grain, const RotationAxis& axis, double max_angle);
+  // First contact when turning the grain about `axis` by up to max_angle. Grains in `touching`
+  // (the grain's current contacts) are visited first: the next contact is usually with one of
+  // them, and a close first hit prunes the rest (the result does not depend on the order).
+  SweepResult sweep(const FallingGrain& grain, const RotationAxis& axis, double max_angle,
+                    const ContactSet& touching);
 
   const SweepStats& stats() const { return stats_; }
 
@@ -63,14 +68,29 @@ class RotationSweep {
   Boundary boundary_;
   SweepStats stats_;
 
-  // Moving grain in the frame.
-  std::vector<Vec3> mv_;                // all vertices
-  std::vector<std::uint32_t> lead_tri_;  // faces that turn outwards somewhere
+  // Moving grain in the frame; leading features with their axial (z) and radial extents.
+  struct LeadTriangle {
+    std::uint32_t id;
+    double zlo, zhi;
+    AngularArc arc;
+  };
+  struct LeadEdge {
+    std::uint32_t v0, v1;
+    double zlo, zhi, rlo, rhi;
+    AngularArc arc;
+  };
+  std::vector<Vec3> mv_;      // all vertices
+  std::vector<double> mrad_;  // their distance from the axis
+  std::vector<double> mphi_;  // and angle about it
+  std::vector<LeadTriangle> lead_tri_;  // faces that turn outwards somewhere
   std::vector<std::uint32_t> lead_vertex_;
-  std::vector<std::uint32_t> lead_edge_;
+  std::vector<LeadEdge> lead_edge_;
   std::vector<Vec3> mn_;  // face normals in the frame
+  AxialBins vertex_bins_, tri_bins_, edge_bins_;  // indices into the lead_* lists
   // Settled grain being visited, in the frame.
   std::vector<Vec3> sv_;
+  std::vector<double> srad_, sphi_;
+  std::vector<std::uint32_t> ready_;  // stamp: vertex already in the frame
   std::vector<std::uint32_t> vertex_stamp_, edge_stamp_, mvertex_stamp_, medge_stamp_;
   std::uint32_t stamp_ = 0;
   std::vector<CandidateGrain> candidates_;

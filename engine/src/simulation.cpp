@@ -149,6 +149,13 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
     }
   }
   if (stats.stop_reason.empty()) stats.stop_reason = "max_grains";
+  const DropStats& ds = drop.stats();
+  stats.drop_pairs = ds.point_triangle_pairs + ds.triangle_point_pairs + ds.edge_edge_pairs;
+  if (const RotationSweep* sweep = pathway.sweep()) {
+    const SweepStats& ss = sweep->stats();
+    stats.sweeps = ss.sweeps;
+    stats.sweep_pairs = ss.point_triangle_pairs + ss.triangle_point_pairs + ss.edge_edge_pairs;
+  }
   stats.grains_generated = stream.generated();
   stats.elapsed_s = elapsed();
   if (options.progress) options.progress({store.size(), stream.generated(), store.top() - origin.y, stats.elapsed_s});

@@ -32,6 +32,10 @@ struct RunStats {
   std::uint64_t removed_jammed = 0;    // could neither rest nor move on (docs/pathway.md)
   std::uint64_t forced_stops = 0;      // hit the step cap; target 0
   std::uint64_t translations = 0, rotations = 0;
+  // Work done by the kernels (what preselection let through), for benchmarks.
+  std::uint64_t drop_pairs = 0;   // vertical point-triangle (both ways) and edge-edge pairs
+  std::uint64_t sweeps = 0;       // rotation sweeps (a blocked motion costs one too)
+  std::uint64_t sweep_pairs = 0;  // rotation point-triangle (both ways) and edge-edge pairs
   std::string stop_reason;             // "full", "max_grains" or "interrupted"
   double elapsed_s = 0.0;
   int threads = 1;
