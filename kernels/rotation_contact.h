@@ -48,7 +48,10 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 // theta = sense * (to - from), wrapped into [0, 2 pi); values a rounding error below 0 (a contact
 // that exists now) become 0 instead of 2 pi.
 inline double sweep_angle(double from, double to, double sense) {
-  double a = std::remainder(sense * (to - from), kTwoPi);  // in [-pi, pi]
+  // from and to come from atan2 (in [-pi, pi]), so one wrap brings the difference to [-pi, pi].
+  double a = sense * (to - from);
+  if (a > std::numbers::pi) a -= kTwoPi;
+  else if (a < -std::numbers::pi) a += kTwoPi;
   if (a < 0.0) a = a < -kAngleSlack ? a + kTwoPi : 0.0;
   return a;
 }
@@ -91,7 +94,7 @@ inline int circle_plane_angles(double rho, double pz, Vec3 n, double c, double p
 // and the side walls. N need not be unit.
 inline RotationHit rotation_point_plane(Vec3 p, Vec3 n, double c, double sense, double max_angle) {
   RotationHit best;
-  const double rho = std::hypot(p.x, p.y);
+  const double rho = radius_xy(p);
   double psi[2];
   const int count = detail::circle_plane_angles(rho, p.z, n, c, psi);
   const double phi = std::atan2(p.y, p.x);
@@ -116,7 +119,7 @@ inline RotationHit rotation_point_triangle(Vec3 p, Vec3 n0, Vec3 n1, Vec3 n2, do
   const Vec3 n = cross(e1, e2);  // outward, |n| = twice the area
   const double nn = norm2(n);
   if (!(nn > 0.0)) return best;
-  const double rho = std::hypot(p.x, p.y);
+  const double rho = radius_xy(p);
   double psi[2];
   const int count = detail::circle_plane_angles(rho, p.z, n, dot(n, n0), psi);
   const double phi = std::atan2(p.y, p.x);
@@ -159,7 +162,7 @@ inline RotationHit rotation_edge_edge(Vec3 m0, Vec3 m1, Vec3 n0, Vec3 n1, Vec3 b
     s = std::clamp(s, 0.0, 1.0);
     t = std::clamp(t, 0.0, 1.0);
     const Vec3 m = m0 + s * m10, c = n0 + t * n10;
-    const double rm = std::hypot(m.x, m.y), rc = std::hypot(c.x, c.y);
+    const double rm = radius_xy(m), rc = radius_xy(c);
     if (!(rm > len_tol)) return;  // on the axis: it does not move (the pivot itself)
     if (std::fabs(rm - rc) > 1e3 * len_tol || std::fabs(m.z - c.z) > 1e3 * len_tol) return;
     const double theta = detail::sweep_angle(std::atan2(m.y, m.x), std::atan2(c.y, c.x), sense);

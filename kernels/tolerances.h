@@ -44,10 +44,13 @@ inline constexpr double kFacingNormalY = 1e-9;
 // clearly turned away (not within kFacingNormalY of vertical, where it could count either way).
 inline constexpr double kReleaseNormalY = 1e-6;
 
-// Before a turn, each current contact must move off its surface: v . n above kSeparationSine |v|
-// (dimensionless). Within it the contact slides and the second order (the bend of its circle)
-// decides (pathway.cpp).
-inline constexpr double kSeparationSine = 1e-9;
+// Before a turn, every touching feature pair is probed at kSeparationProbe (radians): its signed
+// distance may not fall below -kSeparationSlackRel x the grain size (rounding of distances taken
+// relative to the axis is ~1e-16 of the size). At this probe a pair that curves into its contact
+// at second order (a tangent start) is seen going in, while one that separates at first order
+// faster than 1e-4 rad x its curvature is seen going out (pathway.cpp).
+inline constexpr double kSeparationProbe = 1e-4;
+inline constexpr double kSeparationSlackRel = 1e-13;
 
 // Rotation kernels (rotation_contact.h).
 // A meeting angle computed this far below zero (rad) is a contact that exists now, up to

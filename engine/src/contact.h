@@ -22,4 +22,20 @@ struct Contact {
 
 using ContactSet = std::vector<Contact>;
 
+// One pair of touching features as found, before pairs at the same spot are merged into a
+// contact: what the pathway needs to tell whether a motion pulls the pair apart or pushes it
+// into each other (a merged contact has one normal; the pairs under it may each need another).
+struct TouchingPair {
+  enum class Kind : std::uint8_t {
+    vertex_plane,  // moving vertex m0 on the settled plane through s0 with normal n
+    plane_vertex,  // settled vertex s0 on the plane of moving triangle m0
+    edge_edge,     // moving edge m0-m1 on settled edge s0-s1; n points out of the settled solid
+  };
+  Kind kind = Kind::vertex_plane;
+  std::uint32_t m0 = 0, m1 = 0;
+  Vec3 s0{}, s1{}, n{};
+};
+
+using TouchingPairs = std::vector<TouchingPair>;
+
 }  // namespace s3d

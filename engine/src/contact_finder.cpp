@@ -23,8 +23,10 @@ void ContactFinder::add(ContactSet& raw, Vec3 point, Vec3 normal, ContactKind ki
   raw.push_back({point, kern::normalized(normal), kind, other, normal_moves});
 }
 
-void ContactFinder::find(const FallingGrain& grain, ContactSet& out) {
+void ContactFinder::find(const FallingGrain& grain, ContactSet& out, TouchingPairs& pairs) {
   out.clear();
+  pairs.clear();
+  using PairKind = TouchingPair::Kind;
   raw_.clear();
   const Topology& topo = grain.topology();
   const double size = grain.spec().prototype.sieve_diameter;
@@ -37,15 +39,23 @@ void ContactFinder::find(const FallingGrain& grain, ContactSet& out) {
 
   // Floor and walls: vertices within the tolerance of the plane.
   if (bounds.lo.y <= boundary_.floor_y() + tol) {
-    for (const Vec3& v : world_)
-      if (v.y <= boundary_.floor_y() + tol) add(raw_, v, {0, 1, 0}, ContactKind::floor, 0, false);
+    for (std::uint32_t i = 0; i < world_.size(); ++i) {
+      const Vec3 v = world_[i];
+      if (v.y > boundary_.floor_y() + tol) continue;
+      add(raw_, v, {0, 1, 0}, ContactKind::floor, 0, false);
+      pairs.push_back({PairKind::vertex_plane, i, 0, {v.x, boundary_.floor_y(), v.z}, {}, {0, 1, 0}});
+    }
   }
   if (boundary_.has_walls()) {
     for (int k = 0; k < 4; ++k) {
       const Vec3 n = boundary_.wall_normal(k);
       const double c = boundary_.wall_offset(k);
-      for (const Vec3& v : world_)
-        if (kern::dot(n, v) <= c + tol) add(raw_, v, n, ContactKind::wall, std::uint32_t(k), false);
+      for (std::uint32_t i = 0; i < world_.size(); ++i) {
+        const Vec3 v = world_[i];
+        if (kern::dot(n, v) > c + tol) continue;
+        add(raw_, v, n, ContactKind::wall, std::uint32_t(k), false);
+        pairs.push_back({PairKind::vertex_plane, i, 0, v - (kern::dot(n, v) - c) * n, {}, n});
+      }
     }
   }
 
@@ -92,13 +102,18 @@ void ContactFinder::find(const FallingGrain& grain, ContactSet& out) {
               const Vec3 v = world_[mtri.v[k]];
               if (inside(v, sbt)) {
                 const kern::ClosestPoint q = kern::closest_point_triangle(v, a, b, d);
-                if (q.dist2 <= tol2) add(raw_, 0.5 * (v + q.point), store_.normal(g, st), ContactKind::grain, g, false);
+                if (q.dist2 <= tol2) {
+                  add(raw_, 0.5 * (v + q.point), store_.normal(g, st), ContactKind::grain, g, false);
+                  pairs.push_back({PairKind::vertex_plane, mtri.v[k], 0, a, {}, store_.normal(g, st)});
+                }
               }
               const Vec3 w = settled_[tri.v[k]];
               if (inside(w, tri_box_[mt])) {
                 const kern::ClosestPoint q = kern::closest_point_triangle(w, ma, mb, mc);
-                if (q.dist2 <= tol2)
+                if (q.dist2 <= tol2) {
                   add(raw_, 0.5 * (w + q.point), -1.0 * grain.normals()[mt], ContactKind::grain, g, true);
+                  pairs.push_back({PairKind::plane_vertex, mt, 0, w, {}, {}});
+                }
               }
             }
             for (int ke = 0; ke < 3; ++ke) {
@@ -119,6 +134,7 @@ void ContactFinder::find(const FallingGrain& grain, ContactSet& out) {
                   n = outward - (kern::dot(outward, s10) / kern::norm2(s10)) * s10;
                 if (kern::dot(n, outward) < 0.0) n = -1.0 * n;
                 add(raw_, 0.5 * (cs.on_first + cs.on_second), n, ContactKind::grain, g, false);
+                pairs.push_back({PairKind::edge_edge, me.v[0], me.v[1], s0, s1, outward});
               }
             }
           }

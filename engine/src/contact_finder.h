@@ -21,8 +21,9 @@ class ContactFinder {
  public:
   ContactFinder(const SettledStore& store, const FiniteVolumeGrid& grid, const Boundary& boundary);
 
-  // Contacts within kContactRelTol x the grain's sieve diameter, in a deterministic order.
-  void find(const FallingGrain& grain, ContactSet& out);
+  // Contacts within kContactRelTol x the grain's sieve diameter, in a deterministic order, and
+  // the feature pairs behind them.
+  void find(const FallingGrain& grain, ContactSet& out, TouchingPairs& pairs);
 
  private:
   void add(ContactSet& raw, Vec3 point, Vec3 normal, ContactKind kind, std::uint32_t other,

@@ -61,6 +61,7 @@ void Pathway::fall(FallingGrain& grain, PathwayResult& result) {
   const DropResult hit = drop_.drop(grain);
   grain.set_cg({grain.cg().x, hit.cg_y, grain.cg().z});
   ++result.translations;
+  if (on_move) on_move(grain);
 }
 
 // Pivot (eq. 7): about the horizontal axis through the contact, perpendicular to the vertical
@@ -102,23 +103,45 @@ void Pathway::finish_pivot(const FallingGrain& grain, const Contact& c, Motion& 
   }
 }
 
-// Turning about the axis moves every current contact off its surface, not into it. To first
-// order a contact at r from the axis moves with v = a x r; where v . n is (nearly) zero it slides
-// along the surface and the second order decides: the point's circle bends towards the axis, by
-// -r_perp theta^2 / 2, into the surface when r_perp . n > 0. The kernels' shadow rule ignores
-// such grazing starts, so motions that would curve into a current contact are refused here.
-bool Pathway::separates(const Motion& m, double size) const {
-  const double on_axis = kern::kContactMergeRel * size;
-  for (const Contact& c : contacts_) {
-    const Vec3 r = c.point - m.axis.origin;
-    const Vec3 v = kern::cross(m.axis.direction, r);
-    const double speed = kern::norm(v);
-    if (!(speed > on_axis)) continue;  // on the axis: it stays put
-    const double vn = kern::dot(v, c.normal);
-    if (vn > kern::kSeparationSine * speed) continue;
-    if (vn < -kern::kSeparationSine * speed) return false;
-    const Vec3 r_perp = r - kern::dot(r, m.axis.direction) * m.axis.direction;
-    if (kern::dot(r_perp, c.normal) > kern::kSeparationSine * kern::norm(r_perp)) return false;
+// Turning about the axis must move every touching feature pair apart, not into each other. Each
+// pair is probed at a small angle (kSeparationProbe): its signed distance must not go negative.
+// A probe, not a first-order test: a pair that slides along its contact (v . n = 0) can still
+// curve into it (a point's circle bends towards the axis; an edge turning about an axis close
+// to it can stay tangent to another edge and cross it), which the kernels, rightly treating the
+// start as grazing, would not report. Distances are taken relative to the axis origin.
+bool Pathway::separates(const FallingGrain& grain, const Motion& m) const {
+  const double size = grain.spec().prototype.sieve_diameter;
+  const double floor = -kern::kSeparationSlackRel * size;
+  const Eigen::AngleAxisd turn(kern::kSeparationProbe, to_eigen(m.axis.direction));
+  const Eigen::Matrix3d r = turn.toRotationMatrix();
+  const Vec3 o = m.axis.origin;
+  auto turned = [&](Vec3 p) { return to_vec3(r * to_eigen(p - o)); };  // relative to o
+  const Topology& topo = grain.topology();
+  for (const TouchingPair& p : pairs_) {
+    double gap = 0.0;
+    switch (p.kind) {
+      case TouchingPair::Kind::vertex_plane:
+        gap = kern::dot(p.n, turned(grain.vertex(p.m0)) - (p.s0 - o));
+        break;
+      case TouchingPair::Kind::plane_vertex: {
+        const Triangle& t = topo.triangles[p.m0];
+        const Vec3 a = turned(grain.vertex(t.v[0])), b = turned(grain.vertex(t.v[1])),
+                   c = turned(grain.vertex(t.v[2]));
+        gap = kern::dot(kern::normalized(kern::cross(b - a, c - a)), (p.s0 - o) - a);
+        break;
+      }
+      case TouchingPair::Kind::edge_edge: {
+        const Vec3 a = turned(grain.vertex(p.m0)), b = turned(grain.vertex(p.m1));
+        const Vec3 e = p.s1 - p.s0;
+        Vec3 d = kern::cross(b - a, e);
+        if (!(kern::norm(d) > kern::kParallelSine * kern::norm(b - a) * kern::norm(e)))
+          d = p.n - (kern::dot(p.n, e) / kern::norm2(e)) * e;
+        if (kern::dot(d, p.n) < 0.0) d = -1.0 * d;
+        gap = kern::dot(kern::normalized(d), a - (p.s0 - o));
+        break;
+      }
+    }
+    if (gap < floor) return false;
   }
   return true;
 }
@@ -132,9 +155,9 @@ bool Pathway::constrained_pivot(const FallingGrain& grain, std::size_t i, Motion
   const Vec3 d = grain.cg() - p.point;
   const Vec3 g = kern::cross(d, Vec3{0, 1, 0});  // descent rate of the CG is a . g (want < 0)
   Vec3 a = kern::normalized(-1.0 * g);
-  // Project out pushing directions, keeping a small margin on the separating side so that no
-  // contact is left exactly grazing.
-  constexpr double kMargin = 1e-6;
+  // Project out pushing directions, keeping a margin on the separating side so that no contact
+  // is left grazing (separates() probes the result).
+  constexpr double kMargin = 1e-3;
   for (int pass = 0; pass < 3; ++pass) {
     for (const Contact& c : contacts_) {
       const Vec3 h = kern::cross(c.point - p.point, c.normal);
@@ -148,7 +171,7 @@ bool Pathway::constrained_pivot(const FallingGrain& grain, std::size_t i, Motion
   if (!(kern::norm(a) > 0.0)) return false;
   m.axis.origin = p.point;
   m.axis.direction = a;
-  if (!(kern::dot(m.axis.direction, g) < -1e-9 * kern::norm(g)) || !separates(m, size)) return false;
+  if (!(kern::dot(m.axis.direction, g) < -1e-9 * kern::norm(g)) || !separates(grain, m)) return false;
   finish_pivot(grain, p, m);
   return m.lever > 0.0;
 }
@@ -204,7 +227,7 @@ bool Pathway::hinge_motion(const FallingGrain& grain, const Contact& c1, const C
 double Pathway::free_angle(const FallingGrain& grain, const Motion& m) {
   const double size = grain.spec().prototype.sieve_diameter;
   const double tol = kern::kContactRelTol * size;
-  if (!(m.max_angle * m.lever > tol) || !separates(m, size)) return 0.0;
+  if (!(m.max_angle * m.lever > tol) || !separates(grain, m)) return 0.0;
   const SweepResult hit = sweep_->sweep(grain, m.axis, m.max_angle, contacts_);
   const double angle = std::min(hit.angle, m.max_angle);
   if (trace_)
@@ -224,6 +247,7 @@ bool Pathway::try_turn(FallingGrain& grain, const Motion& m) {
   const double angle = free_angle(grain, m);
   if (!(angle > 0.0)) return false;
   turn_grain(grain, m.axis, angle);
+  if (on_move) on_move(grain);
   return true;
 }
 
@@ -273,7 +297,7 @@ PathwayResult Pathway::run(FallingGrain& grain) {
       }
       window_start_y = grain.cg().y;
     }
-    finder_->find(grain, contacts_);
+    finder_->find(grain, contacts_, pairs_);
     if (trace_) {
       std::fprintf(stderr, "grain %llu move %u: cg %.9g %.9g %.9g, %zu contacts\n",
                    (unsigned long long)grain.spec().index,
@@ -358,6 +382,7 @@ PathwayResult Pathway::run(FallingGrain& grain) {
       }
       if (best) {
         turn_grain(grain, best->axis, best_angle);
+        if (on_move) on_move(grain);
         turned = true;
       }
     }

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 
 #include "boundary.h"
@@ -51,6 +52,10 @@ class Pathway {
 
   PathwayResult run(FallingGrain& grain);
 
+  // Called after every move with the grain in its new pose (tests and diagnostics: e.g. the
+  // hard-case tests check each intermediate pose for interpenetration). Empty by default.
+  std::function<void(const FallingGrain&)> on_move;
+
   // Rotation machinery, set up only for scenes with "rotation" (null otherwise).
   const RotationSweep* sweep() const { return sweep_ ? &*sweep_ : nullptr; }
 
@@ -67,7 +72,7 @@ class Pathway {
   void finish_pivot(const FallingGrain& grain, const Contact& c, Motion& m) const;
   bool hinge_motion(const FallingGrain& grain, const Contact& c1, const Contact& c2, Motion& m) const;
   bool constrained_pivot(const FallingGrain& grain, std::size_t i, Motion& m) const;
-  bool separates(const Motion& m, double size) const;
+  bool separates(const FallingGrain& grain, const Motion& m) const;
   // Turns the grain by the motion up to its first contact; false when blocked at once.
   bool try_turn(FallingGrain& grain, const Motion& m);
   double free_angle(const FallingGrain& grain, const Motion& m);
@@ -80,6 +85,7 @@ class Pathway {
   std::optional<ContactFinder> finder_;
   std::optional<RotationSweep> sweep_;
   ContactSet contacts_;
+  TouchingPairs pairs_;
   std::optional<std::uint64_t> trace_grain_;
   bool trace_ = false;
 };

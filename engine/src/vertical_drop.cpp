@@ -58,6 +58,8 @@ void VerticalDrop::prepare_falling(const FallingGrain& grain) {
     }
   }
   offset_min_y_ = grain.offset_bounds().lo.y;
+  // Pruning margin (mm): far above rounding, far below anything that could matter.
+  margin_ = kern::kContactRelTol * grain.spec().prototype.sieve_diameter;
   offset_max_y_ = grain.offset_bounds().hi.y;
 }
 
@@ -95,8 +97,10 @@ void VerticalDrop::gather(const CandidateGrain& c, double best) {
   const std::uint32_t g = c.id;
   const Vec3 o = c.offset;
   // A settled point at height y can hold the CG at most at y - offset_min_y_: anything lower than
-  // `floor_y` cannot beat the best contact found so far.
-  const double floor_y = best + offset_min_y_;
+  // `floor_y` cannot beat the best contact found so far. The margin covers the rounding of
+  // (y - offset) + offset, which can exceed y by an ulp: a grain whose flat top is exactly the
+  // contact must not be pruned (found by the pack tests).
+  const double floor_y = best + offset_min_y_ - margin_;
   const std::uint32_t per = store_.triangles_per_patch();
   for (std::uint32_t p = 0; p < store_.patches_per_grain(); ++p) {
     if (!(store_.patch_max_normal_y(g, p) > kFacingNormalY)) continue;
@@ -231,7 +235,7 @@ DropResult VerticalDrop::drop(const FallingGrain& grain) {
 
   // Candidate grains in the column between the bound and the top of the falling grain.
   Aabb column = footprint_;
-  column.lo.y = bound + offset_min_y_;
+  column.lo.y = bound + offset_min_y_ - margin_;
   column.hi.y = grain.placed() ? grain.cg().y + offset_max_y_ : std::numeric_limits<double>::infinity();
   candidates_.clear();
   grid_.query(column, store_, candidates_);
@@ -249,7 +253,7 @@ DropResult VerticalDrop::drop(const FallingGrain& grain) {
             });
   for (const CandidateGrain& c : candidates_) {
     const double threshold = std::max(best, bound);
-    if (store_.grain(c.id).bounds.hi.y + c.offset.y - offset_min_y_ < threshold) break;
+    if (store_.grain(c.id).bounds.hi.y + c.offset.y - offset_min_y_ < threshold - margin_) break;
     ++stats_.visited_grains;
     gather(c, threshold);
     evaluate(cap, best, c.id, result);

@@ -71,6 +71,7 @@ class VerticalDrop {
   std::vector<double> ft_[9];  // falling triangles, TriangleSoA columns
   Aabb footprint_;             // world x, z of the falling grain
   double offset_min_y_ = 0.0, offset_max_y_ = 0.0;
+  double margin_ = 0.0;
 
   // Settled features of the grain being visited.
   std::vector<double> st_[9];  // triangles

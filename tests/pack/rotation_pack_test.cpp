@@ -27,15 +27,24 @@ TEST_P(RotationPackTest, StableAndNotInterpenetrating) {
   scene.floor = c.floor;
   scene.sliding = c.sliding;
   const Pack pack = run_scene(scene);
+  if (std::string(c.scene).find("fine_medium") != std::string::npos) EXPECT_GE(pack.grains.size(), 1000u);
   EXPECT_EQ(pack.stats.forced_stops, 0u);
   expect_no_interpenetration(pack);
   expect_every_grain_stable(pack);
   RecordProperty("grains", static_cast<int>(pack.grains.size()));
 }
 
+// >= 1000 grains each: the 0.063-0.63 mm quartz models settle about 3000 grains in the box.
 INSTANTIATE_TEST_SUITE_P(
     Modes, RotationPackTest,
-    ::testing::Values(PackCase{"tr_stop", "quartz_medium_tr.toml", SidesMode::stop, FloorMode::support, false}),
+    ::testing::Values(
+        PackCase{"tr_stop", "quartz_fine_medium_tr.toml", SidesMode::stop, FloorMode::support, false},
+        PackCase{"tr_wall", "quartz_fine_medium_tr.toml", SidesMode::wall, FloorMode::support, false},
+        PackCase{"tr_periodic", "quartz_fine_medium_tr.toml", SidesMode::periodic, FloorMode::support, false},
+        PackCase{"trs_stop", "quartz_fine_medium_trs.toml", SidesMode::stop, FloorMode::support, true},
+        PackCase{"trs_wall", "quartz_fine_medium_trs.toml", SidesMode::wall, FloorMode::support, true},
+        PackCase{"trs_periodic", "quartz_fine_medium_trs.toml", SidesMode::periodic, FloorMode::support, true},
+        PackCase{"tr_floor_stop", "quartz_medium_tr.toml", SidesMode::stop, FloorMode::stop, false}),
     [](const ::testing::TestParamInfo<PackCase>& p) { return std::string(p.param.name); });
 
 }  // namespace
