@@ -72,6 +72,7 @@ void ContactFinder::find(const FallingGrain& grain, ContactSet& out, TouchingPai
     patch_box_[t / per].grow(tri_box_[t]);
   }
   candidates_.clear();
+  if (log_) log_->push_back(reach);
   grid_.query(reach, store_, candidates_);
   for (const CandidateGrain& c : candidates_) {
     const std::uint32_t g = c.id;

@@ -25,12 +25,16 @@ class ContactFinder {
   // the feature pairs behind them.
   void find(const FallingGrain& grain, ContactSet& out, TouchingPairs& pairs);
 
+  // Records every grid query box into `log` (null: no recording).
+  void log_queries(QueryLog* log) { log_ = log; }
+
  private:
   void add(ContactSet& raw, Vec3 point, Vec3 normal, ContactKind kind, std::uint32_t other,
            bool normal_moves) const;
 
   const SettledStore& store_;
   const FiniteVolumeGrid& grid_;
+  QueryLog* log_ = nullptr;
   Boundary boundary_;
   std::vector<Vec3> world_;
   std::vector<Aabb> tri_box_, patch_box_;

@@ -15,6 +15,13 @@
 
 namespace s3d {
 
+// The regions a grain's pathway depended on: every box it asked the grid about (or, for a
+// rotation sweep, the smaller region the grain actually swept up to its contact: grains outside
+// it cannot change the first contact). Speculative parallel settling (simulation.cpp) keeps a
+// grain's result only if no grain settled since its snapshot overlaps one of them: then the
+// result is the one sequential settling gives.
+using QueryLog = std::vector<Aabb>;
+
 struct CandidateGrain {
   std::uint32_t id = 0;
   Vec3 offset{};  // periodic image shift (zero without periodic sides)

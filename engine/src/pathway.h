@@ -56,6 +56,13 @@ class Pathway {
   // hard-case tests check each intermediate pose for interpenetration). Empty by default.
   std::function<void(const FallingGrain&)> on_move;
 
+  // Records the grid queries of the pathway (drop, contacts, sweeps) into `log`.
+  void log_queries(QueryLog* log) {
+    drop_.log_queries(log);
+    if (finder_) finder_->log_queries(log);
+    if (sweep_) sweep_->log_queries(log);
+  }
+
   // Rotation machinery, set up only for scenes with "rotation" (null otherwise).
   const RotationSweep* sweep() const { return sweep_ ? &*sweep_ : nullptr; }
 

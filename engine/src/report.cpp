@@ -78,6 +78,7 @@ std::string report_json(const Pack& pack, const PackAnalysis& a) {
   j.key("drop_pairs").value(ull(st.drop_pairs));
   j.key("sweeps").value(ull(st.sweeps));
   j.key("sweep_pairs").value(ull(st.sweep_pairs));
+  j.key("resettled").value(ull(st.resettled));
   j.key("threads").value(st.threads);
   j.key("elapsed_s").value(st.elapsed_s);
   j.key("grains_per_s").value(st.elapsed_s > 0.0 ? double(a.grains_settled) / st.elapsed_s : 0.0);

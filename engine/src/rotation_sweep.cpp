@@ -280,6 +280,13 @@ SweepResult RotationSweep::sweep(const FallingGrain& grain, const RotationAxis& 
       }
     }
   }
+  if (log_) {
+    // What could change this result: a grain in the region the grain sweeps up to the angle found
+    // (every point moves at most reach x angle), not everywhere in the query sphere.
+    Aabb swept;
+    for (std::size_t i = 0; i < mv_.size(); ++i) swept.grow(grain.vertex(static_cast<std::uint32_t>(i)));
+    log_->push_back(swept.expanded(reach * std::min(best.angle, 2.0) + tol));
+  }
   if (!found) best.angle = std::numeric_limits<double>::infinity();
   return best;
 }

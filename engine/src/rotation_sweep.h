@@ -53,6 +53,9 @@ class RotationSweep {
 
   const SweepStats& stats() const { return stats_; }
 
+  // Records every grid query box into `log` (null: no recording).
+  void log_queries(QueryLog* log) { log_ = log; }
+
  private:
   struct Frame {
     Vec3 origin, ex, ey, ez;
@@ -65,6 +68,7 @@ class RotationSweep {
 
   const SettledStore& store_;
   const FiniteVolumeGrid& grid_;
+  QueryLog* log_ = nullptr;
   Boundary boundary_;
   SweepStats stats_;
 

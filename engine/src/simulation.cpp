@@ -1,9 +1,14 @@
 // The run loop: scene -> grain stream -> pathway -> settled store (-> Pack for analysis/exports).
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 #include <tbb/info.h>
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
+#include <memory>
+#include <optional>
 #include <cmath>
 #include <cstdio>
 
@@ -75,90 +80,176 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
                         std::max(library.largest_diameter, 1e-3 * std::max(size.x, size.z)),
                         scene.sides == SidesMode::periodic);
   RayIndex rays(store, origin);
-  VerticalDrop drop(store, grid, options.use_ray_bound ? &rays : nullptr, origin.y);
-  Pathway pathway(scene, store, grid, drop, options.trace_grain);
   GrainStream stream(scene, library);
+  const bool periodic = scene.sides == SidesMode::periodic;
+
+  // One worker per thread: its own drop, pathway (contact finder, sweep) and scratch buffers.
+  // They only read the store, the grid and the ray index, which change between batches only.
+  struct Worker {
+    VerticalDrop drop;
+    Pathway pathway;
+    QueryLog log;
+    Worker(const Scene& s, const SettledStore& st, const FiniteVolumeGrid& g, const RayIndex* r,
+           double floor_y, std::optional<std::uint64_t> trace)
+        : drop(st, g, r, floor_y), pathway(s, st, g, drop, trace) {
+      pathway.log_queries(&log);
+    }
+  };
+  auto make_worker = [&] {
+    return std::make_unique<Worker>(scene, store, grid, options.use_ray_bound ? &rays : nullptr, origin.y,
+                                    options.trace_grain);
+  };
+  tbb::enumerable_thread_specific<std::unique_ptr<Worker>> workers(make_worker);
+
+  // A slot: one grain in flight, settled against the store as it was at `snapshot` grains.
+  struct Slot {
+    GrainSpec spec;
+    std::optional<FallingGrain> grain;
+    PathwayResult path;
+    QueryLog log;
+    std::size_t snapshot = 0;
+    bool dirty = true;  // not settled yet, or settled against a store that has changed under it
+  };
+  auto settle = [&](Slot& slot, Worker& w) {
+    slot.grain.emplace(slot.spec, library.topology);
+    w.log.clear();
+    slot.path = w.pathway.run(*slot.grain);
+    slot.log.swap(w.log);
+    slot.dirty = false;
+  };
+  // Does a grain settled since the slot's snapshot meet a region its pathway depended on? Then
+  // its result may differ from the sequential one and it must be settled again.
+  auto conflicts = [&](const Slot& slot) {
+    for (std::size_t id = slot.snapshot; id < store.size(); ++id) {
+      const Aabb& b = store.grain(static_cast<std::uint32_t>(id)).bounds;
+      for (int di = periodic ? -1 : 0; di <= (periodic ? 1 : 0); ++di)
+        for (int dk = periodic ? -1 : 0; dk <= (periodic ? 1 : 0); ++dk) {
+          const Aabb image = b.translated({di * size.x, 0.0, dk * size.z});
+          for (const Aabb& q : slot.log)
+            if (image.overlaps(q)) return true;
+        }
+    }
+    return false;
+  };
 
   RunStats stats;
   stats.threads = threads;
   std::uint32_t above_in_a_row = 0;
+  std::uint64_t processed = 0;
   std::vector<Vec3> world;
   auto last_progress = start;
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  // Speculative settling (docs/performance.md): up to `window` grains are in flight. Each round
+  // settles the ones that need it in parallel, against the store as it is; then the grains are
+  // committed in stream order, each kept only if nothing committed since its snapshot meets the
+  // regions it depended on. The first that fails waits for the next round, and with it all after
+  // it (order matters). With one thread the window is one grain: plain sequential settling.
+  // Either way the pack is the sequential one, bit for bit.
+  const std::size_t window = threads > 1 ? static_cast<std::size_t>(2 * threads) : 1;
+  std::deque<Slot> flight;
+  std::vector<Slot*> work;
+  bool done = false;
 
-  while (store.size() < scene.max_grains) {
+  while (!done && store.size() < scene.max_grains) {
     if (options.stop && options.stop->load(std::memory_order_relaxed)) {
       stats.stop_reason = "interrupted";
       break;
     }
-    const GrainSpec spec = stream.next();
-    FallingGrain grain(spec, library.topology);
-    const PathwayResult path = pathway.run(grain);
-    stats.translations += path.translations;
-    stats.rotations += path.rotations;
-    if (path.forced_stop) {
-      if (options.trace_grain) std::fprintf(stderr, "grain %llu: forced stop\n", (unsigned long long)spec.index);
-      ++stats.forced_stops;
+    while (flight.size() < window) flight.emplace_back().spec = stream.next();
+    work.clear();
+    for (Slot& slot : flight)
+      if (slot.dirty) {
+        slot.snapshot = store.size();
+        work.push_back(&slot);
+      }
+    if (work.size() == 1) {
+      settle(*work[0], *workers.local());
+    } else {
+      tbb::parallel_for(std::size_t(0), work.size(), [&](std::size_t i) { settle(*work[i], *workers.local()); });
     }
-    if (path.outcome == Outcome::removed_sliding) {
-      ++stats.removed_sliding;
-      continue;
-    }
-    if (path.outcome == Outcome::removed_jammed) {
-      if (options.trace_grain) std::fprintf(stderr, "grain %llu: jammed, removed\n", (unsigned long long)spec.index);
-      ++stats.removed_jammed;
-      continue;
-    }
-    if (scene.sides == SidesMode::periodic) {
-      // Store the grain at the image whose CG lies inside the box (the grid indexes by CG; the
-      // other images are found as periodic offsets).
-      Vec3 cg = grain.cg();
-      cg.x -= size.x * std::floor((cg.x - origin.x) / size.x);
-      cg.z -= size.z * std::floor((cg.z - origin.z) / size.z);
-      grain.set_cg(cg);
-    }
-    grain.world_vertices(world);
-    SettledGrain rec;
-    rec.stream_index = spec.index;
-    rec.class_id = spec.class_id;
-    rec.kind = spec.kind;
-    rec.fraction = spec.fraction;
-    rec.sieve_diameter = spec.prototype.sieve_diameter;
-    rec.volume = spec.prototype.properties.volume;
-    rec.area = spec.prototype.properties.area;
-    rec.mass_g = spec.mass_g;
-    rec.max_diameter = spec.prototype.properties.max_diameter;
-    rec.bounding_radius = spec.prototype.bounding_radius;
-    rec.cg = grain.cg();
-    rec.orientation = grain.orientation();
-    for (const Vec3& v : world) rec.bounds.grow(v);
-    rec.steps = path.translations + path.rotations;
-    const std::uint32_t id = store.add(rec, world);
-    grid.insert(id, rec.cg);
-    rays.update();
+    while (!flight.empty() && !done && store.size() < scene.max_grains) {
+      Slot& slot = flight.front();
+      if (conflicts(slot)) {
+        slot.dirty = true;
+        ++stats.resettled;
+        break;
+      }
+      ++processed;
+      const GrainSpec& spec = slot.spec;
+      FallingGrain& grain = *slot.grain;
+      const PathwayResult& path = slot.path;
+      stats.translations += path.translations;
+      stats.rotations += path.rotations;
+      if (path.forced_stop) {
+        if (options.trace_grain) std::fprintf(stderr, "grain %llu: forced stop\n", (unsigned long long)spec.index);
+        ++stats.forced_stops;
+      }
+      if (path.outcome == Outcome::removed_sliding) {
+        ++stats.removed_sliding;
+        flight.pop_front();
+        continue;
+      }
+      if (path.outcome == Outcome::removed_jammed) {
+        if (options.trace_grain) std::fprintf(stderr, "grain %llu: jammed, removed\n", (unsigned long long)spec.index);
+        ++stats.removed_jammed;
+        flight.pop_front();
+        continue;
+      }
+      if (periodic) {
+        // Store the grain at the image whose CG lies inside the box (the grid indexes by CG; the
+        // other images are found as periodic offsets).
+        Vec3 cg = grain.cg();
+        cg.x -= size.x * std::floor((cg.x - origin.x) / size.x);
+        cg.z -= size.z * std::floor((cg.z - origin.z) / size.z);
+        grain.set_cg(cg);
+      }
+      grain.world_vertices(world);
+      SettledGrain rec;
+      rec.stream_index = spec.index;
+      rec.class_id = spec.class_id;
+      rec.kind = spec.kind;
+      rec.fraction = spec.fraction;
+      rec.sieve_diameter = spec.prototype.sieve_diameter;
+      rec.volume = spec.prototype.properties.volume;
+      rec.area = spec.prototype.properties.area;
+      rec.mass_g = spec.mass_g;
+      rec.max_diameter = spec.prototype.properties.max_diameter;
+      rec.bounding_radius = spec.prototype.bounding_radius;
+      rec.cg = grain.cg();
+      rec.orientation = grain.orientation();
+      for (const Vec3& v : world) rec.bounds.grow(v);
+      rec.steps = path.translations + path.rotations;
+      const std::uint32_t id = store.add(rec, world);
+      grid.insert(id, rec.cg);
+      flight.pop_front();
 
-    // The box is full when full_after grains in a row settle entirely above its top.
-    above_in_a_row = rec.bounds.lo.y > box_top ? above_in_a_row + 1 : 0;
-    if (above_in_a_row >= scene.full_after) {
-      stats.stop_reason = "full";
-      break;
+      // The box is full when full_after grains in a row settle entirely above its top.
+      above_in_a_row = rec.bounds.lo.y > box_top ? above_in_a_row + 1 : 0;
+      if (above_in_a_row >= scene.full_after) {
+        stats.stop_reason = "full";
+        done = true;
+      }
     }
+    // The ray index changes only between rounds (no query runs while it is rebuilt).
+    rays.update();
     if (options.progress && Clock::now() - last_progress > std::chrono::duration<double>(options.progress_interval_s)) {
       last_progress = Clock::now();
-      options.progress({store.size(), stream.generated(), store.top() - origin.y, elapsed()});
+      options.progress({store.size(), processed, store.top() - origin.y, elapsed()});
     }
   }
   if (stats.stop_reason.empty()) stats.stop_reason = "max_grains";
-  const DropStats& ds = drop.stats();
-  stats.drop_pairs = ds.point_triangle_pairs + ds.triangle_point_pairs + ds.edge_edge_pairs;
-  if (const RotationSweep* sweep = pathway.sweep()) {
-    const SweepStats& ss = sweep->stats();
-    stats.sweeps = ss.sweeps;
-    stats.sweep_pairs = ss.point_triangle_pairs + ss.triangle_point_pairs + ss.edge_edge_pairs;
+  for (const auto& w : workers) {
+    const DropStats& ds = w->drop.stats();
+    stats.drop_pairs += ds.point_triangle_pairs + ds.triangle_point_pairs + ds.edge_edge_pairs;
+    if (const RotationSweep* sweep = w->pathway.sweep()) {
+      const SweepStats& ss = sweep->stats();
+      stats.sweeps += ss.sweeps;
+      stats.sweep_pairs += ss.point_triangle_pairs + ss.triangle_point_pairs + ss.edge_edge_pairs;
+    }
   }
-  stats.grains_generated = stream.generated();
+  stats.grains_generated = processed;
   stats.elapsed_s = elapsed();
-  if (options.progress) options.progress({store.size(), stream.generated(), store.top() - origin.y, stats.elapsed_s});
+  if (options.progress) options.progress({store.size(), processed, store.top() - origin.y, stats.elapsed_s});
   return make_pack(scene, store, std::move(stats));
 }
 

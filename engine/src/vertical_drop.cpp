@@ -238,6 +238,7 @@ DropResult VerticalDrop::drop(const FallingGrain& grain) {
   column.lo.y = bound + offset_min_y_ - margin_;
   column.hi.y = grain.placed() ? grain.cg().y + offset_max_y_ : std::numeric_limits<double>::infinity();
   candidates_.clear();
+  if (log_) log_->push_back(column);
   grid_.query(column, store_, candidates_);
   stats_.candidate_grains += candidates_.size();
   // Highest first: each contact raises `best` and prunes the grains below it. Ties by id so the

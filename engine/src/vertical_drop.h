@@ -52,6 +52,9 @@ class VerticalDrop {
 
   const DropStats& stats() const { return stats_; }
 
+  // Records every grid query box into `log` (null: no recording).
+  void log_queries(QueryLog* log) { log_ = log; }
+
  private:
   void prepare_falling(const FallingGrain& grain);
   double ray_bound(const FallingGrain& grain, double cap);
@@ -61,6 +64,7 @@ class VerticalDrop {
 
   const SettledStore& store_;
   const FiniteVolumeGrid& grid_;
+  QueryLog* log_ = nullptr;
   const RayIndex* rays_;
   double floor_y_;
   DropStats stats_;

@@ -17,16 +17,24 @@ std::string report_figures(const std::string& json) {
   while (std::getline(in, line)) {
     if (line.find("\"elapsed_s\"") != std::string::npos ||
         line.find("\"grains_per_s\"") != std::string::npos ||
-        line.find("\"threads\"") != std::string::npos)
+        line.find("\"threads\"") != std::string::npos ||
+        // Work counters: parallel runs settle some grains twice (speculation), same pack.
+        line.find("_pairs\"") != std::string::npos || line.find("\"sweeps\"") != std::string::npos ||
+        line.find("\"resettled\"") != std::string::npos)
       continue;
     out += line + "\n";
   }
   return out;
 }
 
-void expect_same_pack_with_1_and_2_threads(const std::string& scene_name, const std::string& extra) {
+void expect_same_pack_with_1_and_2_threads(const std::string& scene_name, const std::string& extra,
+                                           const std::string& scene_text = "") {
   ScratchDir dir("determinism_" + scene_name);
-  const std::string scene = std::string(SETTLE3D_SCENES) + "/" + scene_name;
+  std::string scene = std::string(SETTLE3D_SCENES) + "/" + scene_name;
+  if (!scene_text.empty()) {
+    scene = (dir / scene_name).string();
+    write_text(scene, scene_text);
+  }
   std::string files[2][3];
   for (int threads = 1; threads <= 2; ++threads) {
     const auto out = dir / (std::string("t") + std::to_string(threads));
@@ -46,6 +54,16 @@ void expect_same_pack_with_1_and_2_threads(const std::string& scene_name, const 
 
 TEST(Determinism, TranslationPackIdenticalWithOneAndTwoThreads) {
   expect_same_pack_with_1_and_2_threads("quartz_fine_medium_t.toml", "--seed 3");
+}
+
+TEST(Determinism, RotationSlidingPackIdenticalWithOneAndTwoThreads) {
+  expect_same_pack_with_1_and_2_threads("quartz_feldspar_mica_medium_trs.toml", "--seed 4");
+}
+
+TEST(Determinism, PeriodicRotationPackIdenticalWithOneAndTwoThreads) {
+  const std::string text = read_text(std::string(SETTLE3D_SCENES) + "/quartz_medium_tr.toml") +
+                           "\n[boundaries]\nsides = \"periodic\"\n";
+  expect_same_pack_with_1_and_2_threads("periodic_tr.toml", "--seed 5", text);
 }
 
 }  // namespace

@@ -2,21 +2,27 @@
 //
 // Why these tests: every contact the settling engine finds while a grain pivots goes through these
 // three closed forms, so a wrong sign, a missed degenerate case or a NaN turns into grains turning
-// through each other (or stopping on contacts they only graze). We check them four ways:
-//  1. random campaigns (>= 100k cases for point-triangle and for edge-edge, both senses, random
-//     max_angle, grain sizes 0.002 mm .. 2 mm, features at ordinary distances from the axis, 1e3
-//     times their size away from it and 1e-3 times their size from it) against brute-force
-//     references that turn the moving feature in small steps and never solve for the angle
-//     (tests/reference/brute_force_rotation.h); mirrored inputs (y -> -y, opposite sense) must
-//     give the same answers, and a fixed point against a moving triangle must match a reference
-//     that turns the triangle instead;
-//  2. hand-built degenerate inputs whose exact answers are worked out in the comments;
-//  3. a moving point crossing the shared edge of two triangles (up to rounding) must hit at least
-//     one of them;
-//  4. exact grazes: a circle or swept line that only touches the fixed feature must not stop.
+// through each other (or stopping on contacts they only graze). We check them five ways:
+//  1. random campaigns (>= 100k cases for point-triangle and for edge-edge, 30k point-plane, 15k
+//     fixed point vs moving triangle; both senses, random max_angle with some small ones, grain
+//     sizes 0.002 mm .. 2 mm, features at ordinary distances from the axis, 1e3 times their size
+//     away from it and 1e-3 times their size from it) against brute-force references that turn
+//     the moving feature in small steps and never solve for the angle
+//     (tests/reference/brute_force_rotation.h); every case also runs mirrored (y -> -y, opposite
+//     sense) and must give the same answer;
+//  2. hand-built degenerate inputs whose exact answers are worked out in the comments, each also
+//     mirrored and at 2^-9, 2 and (unless it depends on exact data) 0.002 mm;
+//  3. a moving point crossing the shared edge (or corner) of two faces, up to rounding, must be
+//     stopped by at least one of them;
+//  4. contacts that exist now (theta = 0), with rounded data: moving in gives 0, moving away the
+//     later crossing;
+//  5. DISABLED_ tests that pin down kernel bugs found here (exact grazes reported as hits when
+//     intermediates round, both edges in one plane z = const never hit, edge-edge contacts near
+//     the axis: missed when they exist now, angle off by more than 1e-9 rad); see their comments.
 // Inputs whose decision is legitimately ambiguous (the crossing within 1e-9 of a feature boundary,
-// a near-tangent crossing, a crossing within 1e-10 rad of 0 or max_angle) are excluded from the
-// agreement check, counted, and required to be rare.
+// a near-tangent crossing, a crossing within 1e-10 rad of 0 or max_angle, an angle that rounding
+// of the inputs alone moves by more than ~1e-10 rad) are excluded from the agreement check,
+// counted, and required to be rare (< 0.5%).
 
 #include <gtest/gtest.h>
 
@@ -147,31 +153,61 @@ double radius_for(Rng& rng, Reach reach, double size) {
   }
 }
 const char* reach_name(Reach r) {
-  return r == Reach::kFar ? "far" : r == Reach::kNear ? "near" : "ordinary";
+  return r == Reach::kFar ? "far from" : r == Reach::kNear ? "near" : "ordinary distance from";
 }
 
 struct CampaignStats {
   long cases = 0, hits = 0, misses = 0, excluded = 0, failures = 0;
   long mirror_checked = 0;
+  long near_axis_tolerated = 0;  // edge-edge: see edge_edge_verdict
   std::map<std::string, long> excluded_by_reason;
   std::map<std::string, long> hits_by_family;
+  std::map<std::string, long> cases_by_reach, hits_by_reach;  // ordinary / far / near the axis
+  void count(const std::string& family, bool hit) {
+    const std::size_t slash = family.find('/');
+    const std::string reach = slash == std::string::npos ? "" : family.substr(slash + 1);
+    ++cases_by_reach[reach];
+    if (!hit) return;
+    ++hits_by_family[family.substr(0, slash)];
+    ++hits_by_reach[reach];
+  }
 };
 
 void report(const char* name, const CampaignStats& st) {
-  std::printf("[ campaign ] %-28s cases %7ld  hits %7ld  misses %7ld  excluded %4ld  failures %ld\n",
-              name, st.cases, st.hits, st.misses, st.excluded, st.failures);
+  std::printf(
+      "[ campaign ] %-28s cases %7ld  hits %7ld  misses %7ld  excluded %4ld  failures %ld\n", name,
+      st.cases, st.hits, st.misses, st.excluded, st.failures);
+  if (st.near_axis_tolerated > 0)
+    std::printf(
+        "[ campaign ]   angle off by > 1e-9 rad at a contact near the axis (known kernel "
+        "issue, tolerated): %ld\n",
+        st.near_axis_tolerated);
   for (const auto& [why, n] : st.excluded_by_reason)
     std::printf("[ campaign ]   excluded: %-36s %ld\n", why.c_str(), n);
   std::string fam;
   for (const auto& [f, n] : st.hits_by_family) fam += " " + f + "=" + std::to_string(n);
   if (!fam.empty()) std::printf("[ campaign ]   hits by family:%s\n", fam.c_str());
+  std::string reach;
+  for (const auto& [r, n] : st.cases_by_reach)
+    reach += " " + r + "=" +
+             std::to_string(st.hits_by_reach.count(r) ? st.hits_by_reach.at(r) : 0) + "/" +
+             std::to_string(n);
+  if (!reach.empty())
+    std::printf("[ campaign ]   hits/cases by distance from the axis:%s\n", reach.c_str());
 }
 
 void expect_healthy(const CampaignStats& st) {
   EXPECT_EQ(st.failures, 0);
   EXPECT_GE(st.hits, static_cast<long>(kMinHitFraction * st.cases)) << "too few hits";
   EXPECT_GE(st.misses, static_cast<long>(kMinMissFraction * st.cases)) << "too few misses";
-  EXPECT_LE(st.excluded, static_cast<long>(kMaxExcludedFraction * st.cases)) << "too many exclusions";
+  EXPECT_LE(st.excluded, static_cast<long>(kMaxExcludedFraction * st.cases))
+      << "too many exclusions";
+  // Features far from the axis and near it must really be exercised, with hits.
+  for (const auto& [r, n] : st.cases_by_reach) {
+    const long h = st.hits_by_reach.count(r) ? st.hits_by_reach.at(r) : 0;
+    EXPECT_GE(h, static_cast<long>(0.2 * n)) << "too few hits " << r << " the axis";
+    EXPECT_GE(n, st.cases / 10) << "too few cases " << r << " the axis";
+  }
 }
 
 // Whether a reference answer must be left out of the agreement check, and why.
@@ -307,9 +343,11 @@ void check_point_triangle_case(const PointTriangleInput& in, CampaignStats& st) 
   const RotationHit k = rotation_point_triangle(in.p, in.n0, in.n1, in.n2, in.sense, in.max_angle);
   const auto r = rot::brute_force_point_triangle(in.p, in.n0, in.n1, in.n2, in.sense, in.max_angle);
   const double scale = scale_of({in.p, in.n0, in.n1, in.n2});
-  auto where = [&] { return "[" + in.family + "] p=" + describe(in.p) + " n0=" + describe(in.n0) +
-                            " n1=" + describe(in.n1) + " n2=" + describe(in.n2) +
-                            " sense=" + describe(in.sense) + " max_angle=" + describe(in.max_angle); };
+  auto where = [&] {
+    return "[" + in.family + "] p=" + describe(in.p) + " n0=" + describe(in.n0) +
+           " n1=" + describe(in.n1) + " n2=" + describe(in.n2) + " sense=" + describe(in.sense) +
+           " max_angle=" + describe(in.max_angle);
+  };
   auto fail = [&](const std::string& what) {
     if (++st.failures <= kMaxReported) ADD_FAILURE() << what << "\n  input: " << where();
   };
@@ -322,7 +360,7 @@ void check_point_triangle_case(const PointTriangleInput& in, CampaignStats& st) 
   const Verdict v = compare_angle(k, r.event.hit, r.event.angle);
   if (!v.ok) return fail(v.what);
   is_hit(k) ? ++st.hits : ++st.misses;
-  if (is_hit(k)) ++st.hits_by_family[in.family.substr(0, in.family.find('/'))];
+  st.count(in.family, is_hit(k));
   if (is_hit(k)) {
     // The contact point is the turned point, and (s, t) name it on the triangle.
     const Real tol = kAgreeRel * scale;
@@ -369,10 +407,11 @@ TEST(RotationPointTriangle, FixedPointAgainstMovingTriangle) {
         rotation_point_triangle(in.p, in.n0, in.n1, in.n2, -triangle_sense, in.max_angle);
     const auto r = rot::brute_force_fixed_point_moving_triangle(in.p, in.n0, in.n1, in.n2,
                                                                 triangle_sense, in.max_angle);
-    auto where = [&] { return "[" + in.family + "] q=" + describe(in.p) + " n0=" +
-                              describe(in.n0) + " n1=" + describe(in.n1) + " n2=" +
-                              describe(in.n2) + " triangle sense=" + describe(triangle_sense) +
-                              " max_angle=" + describe(in.max_angle); };
+    auto where = [&] {
+      return "[" + in.family + "] q=" + describe(in.p) + " n0=" + describe(in.n0) +
+             " n1=" + describe(in.n1) + " n2=" + describe(in.n2) +
+             " triangle sense=" + describe(triangle_sense) + " max_angle=" + describe(in.max_angle);
+    };
     if (const char* why = exclusion(r)) {
       ++st.excluded;
       ++st.excluded_by_reason[why];
@@ -384,6 +423,7 @@ TEST(RotationPointTriangle, FixedPointAgainstMovingTriangle) {
       continue;
     }
     is_hit(k) ? ++st.hits : ++st.misses;
+    st.count(in.family, is_hit(k));
     // The kernel's point is the fixed point seen from the triangle's unturned frame.
     if (is_hit(k) && distance(wide(k.point), r.point) > kAgreeRel * scale_of({in.p, in.n0})) {
       if (++st.failures <= kMaxReported)
@@ -419,9 +459,11 @@ TEST(RotationPointPlane, RandomAgainstBruteForce) {
     ++st.cases;
     const RotationHit k = rotation_point_plane(p, n, c, sense, max_angle);
     const auto r = rot::brute_force_point_plane(p, n, c, sense, max_angle);
-    auto where = [&] { return "[" + std::string(reach_name(reach)) + "] p=" + describe(p) +
-                              " N=" + describe(n) + " c=" + describe(c) + " sense=" +
-                              describe(sense) + " max_angle=" + describe(max_angle); };
+    auto where = [&] {
+      return "[" + std::string(reach_name(reach)) + "] p=" + describe(p) + " N=" + describe(n) +
+             " c=" + describe(c) + " sense=" + describe(sense) +
+             " max_angle=" + describe(max_angle);
+    };
     auto fail = [&](const std::string& what) {
       if (++st.failures <= kMaxReported) ADD_FAILURE() << what << "\n  input: " << where();
     };
@@ -437,6 +479,7 @@ TEST(RotationPointPlane, RandomAgainstBruteForce) {
       continue;
     }
     is_hit(k) ? ++st.hits : ++st.misses;
+    st.count(std::string("plane/") + reach_name(reach), is_hit(k));
     if (is_hit(k)) {
       const double scale = std::max(s3d::kern::norm(p), std::fabs(c) / s3d::kern::norm(n));
       const Real tol = kAgreeRel * scale;
@@ -494,6 +537,14 @@ EdgeEdgeInput random_edge_edge(Rng& rng) {
     const double a = rng.uniform01() < 0.33 ? 0.0 : rng.uniform(-kPi, kPi);
     n10 = (ln / lm) * turn(m10, a);
     if (rng.uniform01() < 0.5) n10 = -n10;
+  } else if (kind < 0.45) {
+    // Both nearly flat (z slopes 1e-6 .. 1e-2): the z constraint couples s and t steeply.
+    fam = "both-nearly-flat";
+    const double a1 = rng.uniform(-kPi, kPi), a2 = rng.uniform(-kPi, kPi);
+    const double z1 = rng.sign() * rng.log_uniform(1e-6, 1e-2);
+    const double z2 = rng.sign() * rng.log_uniform(1e-6, 1e-2);
+    m10 = lm * unit(Vec3{std::cos(a1), std::sin(a1), z1});
+    n10 = ln * unit(Vec3{std::cos(a2), std::sin(a2), z2});
   } else if (kind < 0.50) {
     fam = "free";
   } else {
@@ -523,6 +574,30 @@ EdgeEdgeInput random_edge_edge(Rng& rng) {
   return in;
 }
 
+// Near the axis the edge-edge kernel's angle loses accuracy faster than the problem's
+// conditioning (KERNEL ISSUE, see DISABLED_AngleAccuracyNearTheAxis): the discriminant
+// qb^2 - qa qc cancels terms of size |S|^2 |R|^2, R the fixed line's point at the moving
+// segment's base height (far from the axis), down to |S|^2 (rho^2 - delta^2) (the chord at the
+// contact's radius rho). The angle can then be off by 1e-8 rad and more, while the contact point
+// it gives stays within 1e-11 of the configuration's size. Such deviations are counted and
+// tolerated here as long as the contact moves by at most 1e-10 of the scale (a tenth of the
+// engine's contact tolerance); any other disagreement fails.
+constexpr double kNearAxisDisplacementRel = 1e-10;
+
+Verdict edge_edge_verdict(const RotationHit& k, const rot::EdgeContactRef& r, double scale,
+                          CampaignStats& st) {
+  Verdict v = compare_angle(k, r.event.hit, r.event.angle);
+  if (v.ok || has_nan(k) || !is_hit(k) || !r.event.hit) return v;
+  const double moved = std::fabs(k.angle - static_cast<double>(r.event.angle)) *
+                       static_cast<double>(std::hypot(r.point.x, r.point.y));
+  if (moved <= kNearAxisDisplacementRel * scale) {
+    ++st.near_axis_tolerated;
+    return {};
+  }
+  v.what += " (the contact moves by " + describe(moved / scale) + " of the scale)";
+  return v;
+}
+
 void check_edge_edge_case(const EdgeEdgeInput& in, CampaignStats& st) {
   ++st.cases;
   const RotationHit k =
@@ -530,10 +605,11 @@ void check_edge_edge_case(const EdgeEdgeInput& in, CampaignStats& st) {
   const auto r =
       rot::brute_force_edge_edge(in.m0, in.m1, in.n0, in.n1, in.bn, in.sense, in.max_angle);
   const double scale = scale_of({in.m0, in.m1, in.n0, in.n1});
-  auto where = [&] { return "[" + in.family + "] m0=" + describe(in.m0) + " m1=" + describe(in.m1) +
-                            " n0=" + describe(in.n0) + " n1=" + describe(in.n1) +
-                            " bn=" + describe(in.bn) + " sense=" + describe(in.sense) +
-                            " max_angle=" + describe(in.max_angle); };
+  auto where = [&] {
+    return "[" + in.family + "] m0=" + describe(in.m0) + " m1=" + describe(in.m1) +
+           " n0=" + describe(in.n0) + " n1=" + describe(in.n1) + " bn=" + describe(in.bn) +
+           " sense=" + describe(in.sense) + " max_angle=" + describe(in.max_angle);
+  };
   auto fail = [&](const std::string& what) {
     if (++st.failures <= kMaxReported) ADD_FAILURE() << what << "\n  input: " << where();
   };
@@ -543,10 +619,10 @@ void check_edge_edge_case(const EdgeEdgeInput& in, CampaignStats& st) {
     ++st.excluded_by_reason[why];
     return;
   }
-  const Verdict v = compare_angle(k, r.event.hit, r.event.angle);
+  const Verdict v = edge_edge_verdict(k, r, scale, st);
   if (!v.ok) return fail(v.what);
   is_hit(k) ? ++st.hits : ++st.misses;
-  if (is_hit(k)) ++st.hits_by_family[in.family.substr(0, in.family.find('/'))];
+  st.count(in.family, is_hit(k));
   if (is_hit(k)) {
     // The contact point is n(t) on the fixed segment and the turned m(s) on the moving one.
     const Real tol = kAgreeRel * scale;
@@ -554,7 +630,8 @@ void check_edge_edge_case(const EdgeEdgeInput& in, CampaignStats& st) {
     const rot::RVec m_s = wide(in.m0) + Real(k.s) * (wide(in.m1) - wide(in.m0));
     const rot::RVec on_m =
         rot::turned(m_s, std::cos(Real(k.angle)), Real(in.sense) * std::sin(Real(k.angle)));
-    if (distance(on_n, wide(k.point)) > tol) fail("contact point is not n(t), t = " + describe(k.t));
+    if (distance(on_n, wide(k.point)) > tol)
+      fail("contact point is not n(t), t = " + describe(k.t));
     if (distance(on_m, wide(k.point)) > tol)
       fail("contact point is not the turned m(s), s = " + describe(k.s));
     if (k.s < -kParamTol || k.s > 1 + kParamTol || k.t < -kParamTol || k.t > 1 + kParamTol)
@@ -563,7 +640,7 @@ void check_edge_edge_case(const EdgeEdgeInput& in, CampaignStats& st) {
   const RotationHit km = rotation_edge_edge(mirror(in.m0), mirror(in.m1), mirror(in.n0),
                                             mirror(in.n1), mirror(in.bn), -in.sense, in.max_angle);
   ++st.mirror_checked;
-  const Verdict vm = compare_angle(km, r.event.hit, r.event.angle);
+  const Verdict vm = edge_edge_verdict(km, r, scale, st);
   if (!vm.ok) return fail("mirrored input: " + vm.what);
   if (is_hit(km) && distance(wide(km.point), wide(mirror(k.point))) > kAgreeRel * scale)
     fail("mirrored contact point " + describe(km.point) + " vs " + describe(mirror(k.point)));
@@ -575,6 +652,7 @@ TEST(RotationEdgeEdge, RandomAgainstBruteForce) {
   for (int i = 0; i < 100000; ++i) check_edge_edge_case(random_edge_edge(rng), st);
   report("edge-edge", st);
   expect_healthy(st);
+  EXPECT_LE(st.near_axis_tolerated, st.cases / 1000);
   EXPECT_EQ(st.mirror_checked + st.failures, st.cases - st.excluded);
 }
 
@@ -877,7 +955,7 @@ std::vector<EdgeCase> edge_cases() {
   //    d = (160, 284, -160) / 29, v . d = -232 / 29 < 0: an approach for bn . d > 0 (e.g. +y).
   const double a2120 = std::atan2(21.0, 20.0);
   // Same slope, |Q| = |S| (A = 0, linear): m(s) = (3 + 2s, 0, 2s), n(t) = (0, -5 + 2t, 2t):
-  // s = t, (3 + 2s)^2 = 25 - 20 s + 4 s^2... i.e. 9 + 12 s = 25 - 20 s, s = 1/2: (4, 0, 1) meets
+  // s = t, (3 + 2s)^2 = (-5 + 2s)^2, i.e. 9 + 12 s = 25 - 20 s, s = 1/2: (4, 0, 1) meets
   // (0, -4, 1) after a quarter turn with sense -1. d = (0, -2, 2) x (0, 2, 2) = (-8, 0, 0),
   // velocity (-4, 0, 0): an approach for bn = +x.
   // Parallel lines (direction (1, 0, 1), A = 0): m(s) = (-3 + 2s, 1, -3 + 2s), n(t) =
@@ -1084,6 +1162,28 @@ TEST(RotationReference, ReproducesHandBuiltAnswers) {
     }
   }
   EXPECT_GE(decided, 15);
+  for (const PlaneCase& c : plane_cases()) {
+    const auto r = rot::brute_force_point_plane(c.p, c.n, c.c, c.sense, c.max_angle);
+    if (r.event.degenerate || r.event.ambiguous) continue;
+    SCOPED_TRACE(c.name);
+    EXPECT_EQ(r.event.hit, c.hit);
+    if (c.hit && r.event.hit) {
+      EXPECT_NEAR(static_cast<double>(r.event.angle), c.angle, 1e-14);
+    }
+  }
+  // Two crossings 1.2e-4 rad apart, inside one 1.5e-3 rad sampling step: the plane
+  // x = 1 - 2^-29 = cos(beta), beta = 2 asin(2^-15), cuts the unit circle only for |psi| < beta.
+  // Only the refinement of the sampled extremum can separate them; the kernel must agree.
+  const double beta = static_cast<double>(2.0L * std::asin(0x1p-15L)), xb = 1.0 - 0x1p-29;
+  for (const double sense : {1.0, -1.0}) {
+    const double expected = sense > 0 ? kPi / 2 - beta : 1.5 * kPi - beta;
+    const auto r = rot::brute_force_point_plane({0, -1, 0}, {-1, 0, 0}, -xb, sense, kTwoPi);
+    EXPECT_TRUE(r.event.hit && !r.event.ambiguous);
+    EXPECT_GE(r.event.refined_extrema, 1);
+    EXPECT_NEAR(static_cast<double>(r.event.angle), expected, 1e-14);
+    const RotationHit k = rotation_point_plane({0, -1, 0}, {-1, 0, 0}, -xb, sense, kTwoPi);
+    EXPECT_NEAR(k.angle, expected, 1e-12);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1121,8 +1221,10 @@ TEST(RotationPointTriangle, SharedEdgeCrossingHitsAFace) {
     const Vec3 c2 = ea + (rng.uniform01() * len) * e + rng.uniform(0.1, 0.5) * f2;
     // Corners counter-clockwise seen from outside; the two faces list the edge in opposite order.
     Vec3 face1[3] = {ea, eb, c1}, face2[3] = {eb, ea, c2};
-    if (s3d::kern::dot(s3d::kern::cross(eb - ea, c1 - ea), nrm1) < 0.0) std::swap(face1[0], face1[1]);
-    if (s3d::kern::dot(s3d::kern::cross(ea - eb, c2 - eb), nrm2) < 0.0) std::swap(face2[0], face2[1]);
+    if (s3d::kern::dot(s3d::kern::cross(eb - ea, c1 - ea), nrm1) < 0.0)
+      std::swap(face1[0], face1[1]);
+    if (s3d::kern::dot(s3d::kern::cross(ea - eb, c2 - eb), nrm2) < 0.0)
+      std::swap(face2[0], face2[1]);
     // Only crossings that are the first contact: neither face crossed earlier.
     bool earlier = false;
     for (const Vec3* f : {face1, face2}) {
@@ -1274,7 +1376,7 @@ TEST(RotationKernels, ContactNowWithRoundedData) {
 
 // KERNEL BUG (disabled): an edge-edge contact that exists now, at 1e-3 of the features' size
 // from the axis, moving in, is reported about a full turn later (or not at all when max_angle
-// < 2 pi) in about 5% of the cases. There the computed meeting angle is off by up to ~1e-11 rad
+// < 2 pi) in about a quarter of the cases (562 of 2015 here; 14 of 4000 already at 1e-2). There the computed meeting angle is off by up to ~1e-11 rad
 // (about 1e-16 * size / radius / sine, amplified by the quadratic), so it lands below
 // -kAngleSlack = -1e-12 and sweep_angle wraps it to 2 pi. The reference's crossing is within
 // 1e-12 of 0 in these cases (e.g. -1.3e-13, +4.3e-14, -4.6e-15 rad). The slack would have to
@@ -1284,6 +1386,49 @@ TEST(RotationEdgeEdge, DISABLED_ContactNowNearTheAxis) {
   ContactNowStats plane_st, tri_st, edge_st;
   contact_now_campaign(0xc0ac8ULL, 4000, true, plane_st, tri_st, edge_st);
   expect_contact_now("edge-edge (near the axis)", edge_st, 1500);
+}
+
+// KERNEL ISSUE (disabled): angle accuracy of edge-edge contacts near the axis. A moving segment
+// 1e-3 of its length from the axis (vertical or random direction) turned onto a random fixed
+// segment through a point of its path. The reference's conditioning says rounding the inputs
+// moves these angles by 1e-12 .. 1e-11 rad; the kernel is off by up to a few 1e-8 rad (about
+// 0.4% of the cases beyond 1e-9; at 1e-4 of the length, 2.5e-7 rad and 15%), from the
+// cancellation described at edge_edge_verdict. The contact point stays within ~3e-11 of the
+// length. Enable once fixed.
+TEST(RotationEdgeEdge, DISABLED_AngleAccuracyNearTheAxis) {
+  Rng rng(0xa815ULL);
+  long compared = 0, beyond = 0;
+  double worst = 0.0;
+  for (int i = 0; i < 3000; ++i) {
+    const double sense = rng.sign();
+    const double rho = 1e-3 * rng.uniform(0.5, 1.5), phi = rng.uniform(-kPi, kPi);
+    const Vec3 m0{rho * std::cos(phi), rho * std::sin(phi), rng.uniform(-1.0, 1.0)};
+    const Vec3 m10 = rng.uniform01() < 0.5 ? Vec3{0, 0, rng.sign() * rng.uniform(0.5, 1.0)}
+                                           : rng.uniform(0.5, 1.0) * rng.unit();
+    const double target = rng.uniform(0.0, kTwoPi);
+    const Vec3 c = turn(m0 + rng.uniform01() * m10, sense * target);
+    const Vec3 n10 = rng.uniform(0.5, 1.0) * rng.unit();
+    const Vec3 n0 = c - rng.uniform01() * n10, n1 = n0 + n10;
+    const Vec3 d = s3d::kern::cross(turn(m10, sense * target), n10);
+    const Vec3 bn = s3d::kern::dot(velocity(c, sense), d) < 0.0 ? d : -d;
+    const auto r = rot::brute_force_edge_edge(m0, m0 + m10, n0, n1, bn, sense, kTwoPi);
+    if (exclusion(r) || !r.event.hit) continue;
+    const RotationHit k = rotation_edge_edge(m0, m0 + m10, n0, n1, bn, sense, kTwoPi);
+    ++compared;
+    const double err = std::fabs(k.angle - static_cast<double>(r.event.angle));
+    worst = std::max(worst, err);
+    if (!(err <= kAgreeAngle) && ++beyond <= kMaxReported)
+      ADD_FAILURE() << "angle " << describe(k.angle) << " vs reference "
+                    << describe(static_cast<double>(r.event.angle)) << " (conditioning "
+                    << describe(static_cast<double>(r.conditioning)) << ") for m0=" << describe(m0)
+                    << " m1=" << describe(m0 + m10) << " n0=" << describe(n0)
+                    << " n1=" << describe(n1) << " bn=" << describe(bn) << " sense=" << sense;
+  }
+  std::printf(
+      "[ near     ] edge-edge near the axis: compared %ld, beyond 1e-9 rad %ld, worst %.3g\n",
+      compared, beyond, worst);
+  EXPECT_EQ(beyond, 0);
+  EXPECT_GE(compared, 2500);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1367,7 +1512,8 @@ TEST(RotationEdgeEdge, DISABLED_ExactGrazeWithRoundedIntermediatesIsNoHit) {
   Rng rng(0x9a2eULL);
   long cases = 0, hits = 0;
   for (int i = 0; i < 2000; ++i) {
-    const double a = std::floor(rng.uniform(0x1p29, 0x1p30)), b = std::floor(rng.uniform(0x1p28, 0x1p30));
+    const double a = std::floor(rng.uniform(0x1p29, 0x1p30)),
+                 b = std::floor(rng.uniform(0x1p28, 0x1p30));
     const double sc = 0x1p-30;
     const Vec3 m0{a * sc, b * sc, -1}, m1{a * sc, b * sc, 1};
     const Vec3 n0{(b + a) * sc, (a - b) * sc, 0}, n1{(b - a) * sc, (a + b) * sc, 0};

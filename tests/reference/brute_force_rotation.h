@@ -14,12 +14,15 @@
 //    side of the fixed edge the moving line is on.
 // The turn [0, max_angle] is sampled at kStepsPerTurn steps per full turn, with the first step
 // split into kFineSplit finer ones (contacts just after theta = 0 and small max_angle). Every
-// local extremum of the sampled sequence is refined by golden-section search and inserted as an
-// extra sample, so the samples split the turn into monotonic pieces and two crossings can never
-// hide inside one step. Each sign change is bisected in long double until the bracket stops
-// shrinking. Whether a crossing is a contact (inside the triangle, within both segments, moving
-// into the fixed feature) is decided afterwards, at the crossing, with the reference's own inside
-// tests and closest-point parameters.
+// local extremum of the sampled sequence that could come close to zero is refined by
+// golden-section search and inserted as an extra sample, so the samples split the turn into
+// monotonic pieces and two crossings can never hide inside one step. Each sign change is bisected
+// until the bracket stops shrinking (about 1e-19 rad). Samples and halvings are evaluated in
+// double first for speed; any value whose sign rounding could decide (within 1e-12 of the terms'
+// size from zero) is evaluated again in long double, so every sign used is the long-double sign.
+// Whether a crossing is a contact (inside the triangle, within both segments, moving into the
+// fixed feature) is decided afterwards, at the crossing, in long double, with the reference's own
+// inside tests and closest-point parameters.
 // Slow and simple on purpose. Every decision also reports whether it was close to flipping
 // (crossing on a feature boundary, near-tangent crossing, crossing at 0 or max_angle, normal
 // nearly perpendicular to bn), so a test can tell a real disagreement from an input the kernel
@@ -83,19 +86,16 @@ template <class T> T length(V3<T> a) { return std::sqrt(dot(a, a)); }
 template <class T> V3<T> turned(V3<T> p, T c, T s) {
   return {c * p.x - s * p.y, s * p.x + c * p.y, p.z};
 }
-inline RVec turned(RVec p, Real angle) { return turned(p, std::cos(angle), std::sin(angle)); }
 
-// A value held in both precisions; pick<T>() returns the one matching T.
-template <class V>
-struct Both {
-  V3<Real> wide;
-  V3<double> fast;
-  explicit Both(V3<Real> v) : wide(v), fast(narrow(v)) {}
+// A vector or a number held in both precisions; pick<T>() returns the one matching T.
+struct BVec {
+  RVec wide;
+  DVec fast;
+  explicit BVec(RVec v) : wide(v), fast(narrow(v)) {}
   template <class T> const V3<T>& pick() const {
     if constexpr (std::is_same_v<T, double>) return fast; else return wide;
   }
 };
-using BVec = Both<Real>;
 struct BReal {
   Real wide;
   double fast;
@@ -155,7 +155,7 @@ struct Event {
   const char* reason = "";   // why ambiguous
   Real angle = kInf;         // of the hit (or of the ambiguous crossing)
   int crossings = 0;         // crossings classified in [0, max_angle]
-  int refined_extrema = 0;   // local extrema refined because they came close to zero
+  int refined_extrema = 0;   // sampled extrema refined because they might reach zero
 };
 
 // First crossing of f (a function of the turn angle theta >= 0) in [0, max_angle] that
@@ -425,7 +425,9 @@ inline PointContactRef brute_force_fixed_point_moving_triangle(kern::Vec3 q_in, 
   PointContactRef r;
   const RVec q = widen(q_in);
   const RVec tri[3] = {widen(n0), widen(n1), widen(n2)};
-  const BVec qb(q), t0(tri[0]), t1(tri[1]), t2(tri[2]);
+  // Edges are taken in long double before turning: turning is linear, and a double difference
+  // of two turned corners far from the axis would lose digits to cancellation.
+  const BVec qb(q), t0(tri[0]), e1(tri[1] - tri[0]), e2(tri[2] - tri[0]);
   const Real sg = sense;
   Real scale = length(q), longest = 0;
   for (int i = 0; i < 3; ++i) {
@@ -440,9 +442,8 @@ inline PointContactRef brute_force_fixed_point_moving_triangle(kern::Vec3 q_in, 
   auto dist_cs = [&](auto c, auto s) {
     using T = decltype(c);
     const T sn = T(sg) * s;
-    const auto a = turned(t0.pick<T>(), c, sn), b = turned(t1.pick<T>(), c, sn),
-               d = turned(t2.pick<T>(), c, sn);
-    const auto nrm = cross(b - a, d - a);
+    const auto a = turned(t0.pick<T>(), c, sn);
+    const auto nrm = cross(turned(e1.pick<T>(), c, sn), turned(e2.pick<T>(), c, sn));
     return dot(nrm, qb.pick<T>() - a) / length(nrm);
   };
   auto dist = [&](Real theta) { return dist_cs(std::cos(theta), std::sin(theta)); };
@@ -508,21 +509,23 @@ inline EdgeContactRef brute_force_edge_edge(kern::Vec3 m0_in, kern::Vec3 m1_in, 
   if (!(lm > 0) || !(ln > 0)) return r;
   const Real scale = std::max({length(m0), length(m1), length(n0), length(n1)});
   const Real sg = sense;
-  const BVec m0b(m0), m1b(m1), n0b(n0), n10b(n10);
+  const BVec m0b(m0), m10b(m1 - m0), n0b(n0), n10b(n10);
 
   // orient3d(m0', m1', n0, n1) = (m0' - n0) . ((m1' - m0') x n10): zero when the lines meet.
+  // m1' - m0' is m10 turned (turning is linear; the difference of the turned ends would lose
+  // digits to cancellation far from the axis).
   auto g_cs = [&](auto c, auto s) {
     using T = decltype(c);
     const T sn = T(sg) * s;
-    const auto a = turned(m0b.pick<T>(), c, sn), b = turned(m1b.pick<T>(), c, sn);
-    return dot(a - n0b.pick<T>(), cross(b - a, n10b.pick<T>()));
+    const auto a = turned(m0b.pick<T>(), c, sn), e = turned(m10b.pick<T>(), c, sn);
+    return dot(a - n0b.pick<T>(), cross(e, n10b.pick<T>()));
   };
   auto g = [&](Real theta) { return g_cs(std::cos(theta), std::sin(theta)); };
 
   auto classify = [&](Real theta, int direction, Real& uncertainty) {
     const Real c = std::cos(theta), s = sg * std::sin(theta);
-    const RVec a = turned(m0, c, s), b = turned(m1, c, s);
-    const RVec e = b - a, w = a - n0;
+    const RVec a = turned(m0, c, s), e = turned(m1 - m0, c, s);
+    const RVec w = a - n0;
     const RVec d = cross(e, n10);
     const Real dl = length(d);
     const Real line_sine = dl / (lm * ln);

@@ -36,6 +36,7 @@ struct RunStats {
   std::uint64_t drop_pairs = 0;   // vertical point-triangle (both ways) and edge-edge pairs
   std::uint64_t sweeps = 0;       // rotation sweeps (a blocked motion costs one too)
   std::uint64_t sweep_pairs = 0;  // rotation point-triangle (both ways) and edge-edge pairs
+  std::uint64_t resettled = 0;    // grains settled twice in speculative parallel batches
   std::string stop_reason;             // "full", "max_grains" or "interrupted"
   double elapsed_s = 0.0;
   int threads = 1;
