@@ -155,8 +155,12 @@ inline RotationHit rotation_edge_edge(Vec3 m0, Vec3 m1, Vec3 n0, Vec3 n1, Vec3 b
   const double len_tol = kParallelSine * scale;
 
   // A candidate contact: moving point at parameter s meets fixed point at t. Checks the meeting
-  // (same radius), computes the angle and applies the shadow rule.
-  auto consider = [&](double s, double t) {
+  // (same radius), computes the angle and applies the shadow rule. `planar`: both edges lie in a
+  // plane z = const; then the normal across both edges is z, perpendicular to every velocity,
+  // and the contact's normal lies in the plane instead: across the fixed edge where an end of
+  // the moving edge touches it, across the moving edge where it touches an end of the fixed one.
+  enum class Planar { no, moving_end, fixed_end };
+  auto consider = [&](double s, double t, Planar planar = Planar::no) {
     if (!(s >= -kParamSlack && s <= 1.0 + kParamSlack && t >= -kParamSlack && t <= 1.0 + kParamSlack))
       return;  // also rejects NaN
     s = std::clamp(s, 0.0, 1.0);
@@ -170,7 +174,10 @@ inline RotationHit rotation_edge_edge(Vec3 m0, Vec3 m1, Vec3 n0, Vec3 n1, Vec3 b
     // Contact normal: across both edges (moving edge in its pose at theta), pointing out of the
     // fixed solid. For parallel edges, the fixed edge's outward direction across the edge.
     const Vec3 em = detail::rotate_z(m10, sense * theta);
-    Vec3 d = cross(em, n10);
+    Vec3 d;
+    if (planar == Planar::moving_end) d = cross(Vec3{0, 0, 1}, n10);
+    else if (planar == Planar::fixed_end) d = cross(Vec3{0, 0, 1}, em);
+    else d = cross(em, n10);
     if (!(norm(d) > kParallelSine * lm * ln)) d = bn - (dot(bn, n10) / (ln * ln)) * n10;
     if (dot(d, bn) < 0.0) d = -d;
     // Without an outward direction to go by, keep the contact: stopping early leaves a gap,
@@ -206,11 +213,13 @@ inline RotationHit rotation_edge_edge(Vec3 m0, Vec3 m1, Vec3 n0, Vec3 n1, Vec3 b
     double u[2];
     for (double s_end : {0.0, 1.0}) {  // an end of the moving edge meets the fixed edge
       const Vec3 e = m0 + s_end * m10;
-      for (int i = 0, k = solve(n0, n10, e.x * e.x + e.y * e.y, u); i < k; ++i) consider(s_end, u[i]);
+      for (int i = 0, k = solve(n0, n10, e.x * e.x + e.y * e.y, u); i < k; ++i)
+        consider(s_end, u[i], Planar::moving_end);
     }
     for (double t_end : {0.0, 1.0}) {  // an end of the fixed edge is met by the moving edge
       const Vec3 f = n0 + t_end * n10;
-      for (int i = 0, k = solve(m0, m10, f.x * f.x + f.y * f.y, u); i < k; ++i) consider(u[i], t_end);
+      for (int i = 0, k = solve(m0, m10, f.x * f.x + f.y * f.y, u); i < k; ++i)
+        consider(u[i], t_end, Planar::fixed_end);
     }
     return best;
   }
@@ -238,6 +247,23 @@ inline RotationHit rotation_edge_edge(Vec3 m0, Vec3 m1, Vec3 n0, Vec3 n1, Vec3 b
   const double qc = (px * px + py * py) - (rx * rx + ry * ry);
   const double mag = scale * scale;  // size of the terms, for the vanishing tests
   auto at = [&](double u) { consider(s0 + s1 * u, t0 + t1 * u); };
+  // A root of the expanded quadratic loses digits when P and R lie far from the axis and the
+  // meeting point close to it (B^2 - AC cancels). Newton steps on the unexpanded difference of
+  // squared radii, f(u) = |P + uQ|^2 - |R + uS|^2, recover them: its terms are evaluated where
+  // they are small. A step is kept only if it reduces |f|.
+  auto polish = [&](double u) {
+    for (int k = 0; k < 2; ++k) {
+      const double mx = px + u * qx, my = py + u * qy, nx = rx + u * sx, ny = ry + u * sy;
+      const double f = (mx * mx + my * my) - (nx * nx + ny * ny);
+      const double df = 2.0 * ((qx * mx + qy * my) - (sx * nx + sy * ny));
+      if (!(std::fabs(df) > 0.0)) break;
+      const double v = u - f / df;
+      const double vmx = px + v * qx, vmy = py + v * qy, vnx = rx + v * sx, vny = ry + v * sy;
+      if (!(std::fabs((vmx * vmx + vmy * vmy) - (vnx * vnx + vny * vny)) < std::fabs(f))) break;
+      u = v;
+    }
+    return u;
+  };
   if (std::fabs(qa) <= kParamSlack * mag && std::fabs(qb) <= kParamSlack * mag &&
       std::fabs(qc) <= kParamSlack * mag) {
     // Equal distance from the axis all along (the infinite-contact case): the first contact is
@@ -249,7 +275,7 @@ inline RotationHit rotation_edge_edge(Vec3 m0, Vec3 m1, Vec3 n0, Vec3 n1, Vec3 b
     return best;
   }
   if (std::fabs(qa) <= kParamSlack * mag) {
-    if (std::fabs(qb) > 0.0) at(-qc / (2.0 * qb));  // linear
+    if (std::fabs(qb) > 0.0) at(polish(-qc / (2.0 * qb)));  // linear
     return best;
   }
   double disc = qb * qb - qa * qc;
@@ -260,8 +286,8 @@ inline RotationHit rotation_edge_edge(Vec3 m0, Vec3 m1, Vec3 n0, Vec3 n1, Vec3 b
   }
   // Stable roots: q = -(B + sign(B) sqrt(disc)), u = q / A and u = C / q.
   const double q = -(qb + std::copysign(std::sqrt(disc), qb));
-  at(q / qa);
-  if (q != 0.0) at(qc / q);
+  at(polish(q / qa));
+  if (q != 0.0) at(polish(qc / q));
   return best;
 }
 

@@ -54,11 +54,16 @@ inline constexpr double kSeparationSlackRel = 1e-13;
 
 // Rotation kernels (rotation_contact.h).
 // A meeting angle computed this far below zero (rad) is a contact that exists now, up to
-// rounding, not one almost a full turn ahead: it is taken as 0.
-inline constexpr double kAngleSlack = 1e-12;
+// rounding, not one almost a full turn ahead: it is taken as 0. Near the axis the meeting angle of
+// a contact that exists now is only known to ~1e-11 rad (rounding of 1e-16 x size over a radius
+// 1e-3 of the size, amplified by the quadratic), hence 1e-9; a contact found up to 1e-9 rad "late"
+// in the past only stops a turn that would push into it.
+inline constexpr double kAngleSlack = 1e-9;
 // Shadow rule (section 10): a moving feature only hits a surface it moves into, v . n below
-// -kApproachSine |v| |n|. Grazing motion (within 1e-12 of tangent) cannot interpenetrate and does
-// not stop a rotation.
-inline constexpr double kApproachSine = 1e-12;
+// -kApproachSine |v| |n|. At an exact graze the crossing angles come from acos of a value one
+// rounding below 1, which puts them ~1.5e-8 rad apart and makes the graze look like an entry
+// with an approach sine of ~1.5e-8; 1e-7 classes those as grazes. A true entry that shallow
+// dips into the surface by at most rho x (1e-7)^2 / 2 ~ 5e-15 x rho before leaving it again.
+inline constexpr double kApproachSine = 1e-7;
 
 }  // namespace s3d::kern

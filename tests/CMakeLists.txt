@@ -13,6 +13,7 @@ endfunction()
 set(SETTLE3D_TEST_LIBS settle3d_kernels)
 settle3d_test(kernel_tests
   kernels/vertical_kernels_test.cpp
+  kernels/rotation_kernels_test.cpp
 )
 
 set(SETTLE3D_TEST_LIBS settle3d_engine Eigen3::Eigen TBB::tbb)

@@ -16,7 +16,7 @@
 //     stopped by at least one of them;
 //  4. contacts that exist now (theta = 0), with rounded data: moving in gives 0, moving away the
 //     later crossing;
-//  5. DISABLED_ tests that pin down kernel bugs found here (exact grazes reported as hits when
+//  5. regression tests for kernel bugs found here (exact grazes reported as hits when
 //     intermediates round, both edges in one plane z = const never hit, edge-edge contacts near
 //     the axis: missed when they exist now, angle off by more than 1e-9 rad); see their comments.
 // Inputs whose decision is legitimately ambiguous (the crossing within 1e-9 of a feature boundary,
@@ -159,7 +159,6 @@ const char* reach_name(Reach r) {
 struct CampaignStats {
   long cases = 0, hits = 0, misses = 0, excluded = 0, failures = 0;
   long mirror_checked = 0;
-  long near_axis_tolerated = 0;  // edge-edge: see edge_edge_verdict
   std::map<std::string, long> excluded_by_reason;
   std::map<std::string, long> hits_by_family;
   std::map<std::string, long> cases_by_reach, hits_by_reach;  // ordinary / far / near the axis
@@ -177,11 +176,7 @@ void report(const char* name, const CampaignStats& st) {
   std::printf(
       "[ campaign ] %-28s cases %7ld  hits %7ld  misses %7ld  excluded %4ld  failures %ld\n", name,
       st.cases, st.hits, st.misses, st.excluded, st.failures);
-  if (st.near_axis_tolerated > 0)
-    std::printf(
-        "[ campaign ]   angle off by > 1e-9 rad at a contact near the axis (known kernel "
-        "issue, tolerated): %ld\n",
-        st.near_axis_tolerated);
+
   for (const auto& [why, n] : st.excluded_by_reason)
     std::printf("[ campaign ]   excluded: %-36s %ld\n", why.c_str(), n);
   std::string fam;
@@ -574,28 +569,13 @@ EdgeEdgeInput random_edge_edge(Rng& rng) {
   return in;
 }
 
-// Near the axis the edge-edge kernel's angle loses accuracy faster than the problem's
-// conditioning (KERNEL ISSUE, see DISABLED_AngleAccuracyNearTheAxis): the discriminant
-// qb^2 - qa qc cancels terms of size |S|^2 |R|^2, R the fixed line's point at the moving
-// segment's base height (far from the axis), down to |S|^2 (rho^2 - delta^2) (the chord at the
-// contact's radius rho). The angle can then be off by 1e-8 rad and more, while the contact point
-// it gives stays within 1e-11 of the configuration's size. Such deviations are counted and
-// tolerated here as long as the contact moves by at most 1e-10 of the scale (a tenth of the
-// engine's contact tolerance); any other disagreement fails.
-constexpr double kNearAxisDisplacementRel = 1e-10;
-
-Verdict edge_edge_verdict(const RotationHit& k, const rot::EdgeContactRef& r, double scale,
-                          CampaignStats& st) {
-  Verdict v = compare_angle(k, r.event.hit, r.event.angle);
-  if (v.ok || has_nan(k) || !is_hit(k) || !r.event.hit) return v;
-  const double moved = std::fabs(k.angle - static_cast<double>(r.event.angle)) *
-                       static_cast<double>(std::hypot(r.point.x, r.point.y));
-  if (moved <= kNearAxisDisplacementRel * scale) {
-    ++st.near_axis_tolerated;
-    return {};
-  }
-  v.what += " (the contact moves by " + describe(moved / scale) + " of the scale)";
-  return v;
+// Near the axis the expanded quadratic's discriminant qb^2 - qa qc cancels terms of size
+// |S|^2 |R|^2 (R the fixed line's point at the moving segment's base height, far from the axis)
+// down to |S|^2 (rho^2 - delta^2); the kernel polishes its roots with Newton steps on the
+// unexpanded equation. This test found the loss (angles off by up to 2.5e-7 rad at 1e-4 of the
+// length from the axis) before the polish; no deviation is tolerated now.
+Verdict edge_edge_verdict(const RotationHit& k, const rot::EdgeContactRef& r, double, CampaignStats&) {
+  return compare_angle(k, r.event.hit, r.event.angle);
 }
 
 void check_edge_edge_case(const EdgeEdgeInput& in, CampaignStats& st) {
@@ -652,7 +632,6 @@ TEST(RotationEdgeEdge, RandomAgainstBruteForce) {
   for (int i = 0; i < 100000; ++i) check_edge_edge_case(random_edge_edge(rng), st);
   report("edge-edge", st);
   expect_healthy(st);
-  EXPECT_LE(st.near_axis_tolerated, st.cases / 1000);
   EXPECT_EQ(st.mirror_checked + st.failures, st.cases - st.excluded);
 }
 
@@ -1374,28 +1353,28 @@ TEST(RotationKernels, ContactNowWithRoundedData) {
   expect_contact_now("edge-edge (not near the axis)", edge_st, 1500);
 }
 
-// KERNEL BUG (disabled): an edge-edge contact that exists now, at 1e-3 of the features' size
+// Regression (found by this test, fixed with kAngleSlack = 1e-9): an edge-edge contact that exists now, at 1e-3 of the features' size
 // from the axis, moving in, is reported about a full turn later (or not at all when max_angle
 // < 2 pi) in about a quarter of the cases (562 of 2015 here; 14 of 4000 already at 1e-2). There the computed meeting angle is off by up to ~1e-11 rad
 // (about 1e-16 * size / radius / sine, amplified by the quadratic), so it lands below
 // -kAngleSlack = -1e-12 and sweep_angle wraps it to 2 pi. The reference's crossing is within
 // 1e-12 of 0 in these cases (e.g. -1.3e-13, +4.3e-14, -4.6e-15 rad). The slack would have to
 // be relative to the contact's distance from the axis (or "contact now" decided by distance,
-// not by angle). Enable once fixed.
-TEST(RotationEdgeEdge, DISABLED_ContactNowNearTheAxis) {
+// not by angle).
+TEST(RotationEdgeEdge, ContactNowNearTheAxis) {
   ContactNowStats plane_st, tri_st, edge_st;
   contact_now_campaign(0xc0ac8ULL, 4000, true, plane_st, tri_st, edge_st);
   expect_contact_now("edge-edge (near the axis)", edge_st, 1500);
 }
 
-// KERNEL ISSUE (disabled): angle accuracy of edge-edge contacts near the axis. A moving segment
+// Regression (found by this test, fixed by the Newton polish): angle accuracy of edge-edge contacts near the axis. A moving segment
 // 1e-3 of its length from the axis (vertical or random direction) turned onto a random fixed
 // segment through a point of its path. The reference's conditioning says rounding the inputs
 // moves these angles by 1e-12 .. 1e-11 rad; the kernel is off by up to a few 1e-8 rad (about
 // 0.4% of the cases beyond 1e-9; at 1e-4 of the length, 2.5e-7 rad and 15%), from the
 // cancellation described at edge_edge_verdict. The contact point stays within ~3e-11 of the
-// length. Enable once fixed.
-TEST(RotationEdgeEdge, DISABLED_AngleAccuracyNearTheAxis) {
+// length.
+TEST(RotationEdgeEdge, AngleAccuracyNearTheAxis) {
   Rng rng(0xa815ULL);
   long compared = 0, beyond = 0;
   double worst = 0.0;
@@ -1432,7 +1411,8 @@ TEST(RotationEdgeEdge, DISABLED_AngleAccuracyNearTheAxis) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Exact grazes with rounded intermediates (KERNEL BUGS, disabled)
+// Exact grazes with rounded intermediates (regressions: found by these tests, fixed with
+// kApproachSine = 1e-7)
 //
 // The hand-built grazes above have data for which the kernels' arithmetic is exact, and pass.
 // The grazes below are exact too (integer data, the circle or swept line exactly tangent to the
@@ -1442,7 +1422,7 @@ TEST(RotationEdgeEdge, DISABLED_AngleAccuracyNearTheAxis) {
 // about 1.5e-8 with the surface, far above kApproachSine = 1e-12, so the kernels report a hit
 // where the feature only grazes (the shadow rule says it must not stop the rotation). The
 // rounding-induced sine scales as sqrt(eps), so a threshold of about 1e-7 (or treating |1 - k|
-// within a few eps as tangent) would be needed. Enable once the kernels are fixed.
+// within a few eps as tangent) is needed.
 
 // Integer pairs (a, b) with the same a^2 + b^2 (up to 72) but not the same point.
 std::vector<std::pair<Vec3, Vec3>> same_radius_pairs() {
@@ -1456,7 +1436,7 @@ std::vector<std::pair<Vec3, Vec3>> same_radius_pairs() {
   return out;
 }
 
-TEST(RotationPointPlane, DISABLED_ExactGrazeWithRoundedIntermediatesIsNoHit) {
+TEST(RotationPointPlane, ExactGrazeWithRoundedIntermediatesIsNoHit) {
   // Circle of p = (a, b, 1) against the plane (c, d, e) . x = r + e with r^2 = (a^2 + b^2)
   // (c^2 + d^2): the plane's distance from the axis at z = 1 is exactly rho.
   long cases = 0, hits = 0;
@@ -1482,7 +1462,7 @@ TEST(RotationPointPlane, DISABLED_ExactGrazeWithRoundedIntermediatesIsNoHit) {
   EXPECT_EQ(hits, 0);
 }
 
-TEST(RotationPointTriangle, DISABLED_ExactGrazeWithRoundedIntermediatesIsNoHit) {
+TEST(RotationPointTriangle, ExactGrazeWithRoundedIntermediatesIsNoHit) {
   // p = (a, b, 0) and T = (c, d, 0) with |p| = |T|: the plane N . x = |T|^2 with N = T touches
   // p's circle at T, the centroid of the face T + (-d, c, -1), T + (d, -c, -1), T + (0, 0, 2).
   long cases = 0, hits = 0;
@@ -1504,7 +1484,7 @@ TEST(RotationPointTriangle, DISABLED_ExactGrazeWithRoundedIntermediatesIsNoHit) 
   EXPECT_EQ(hits, 0);
 }
 
-TEST(RotationEdgeEdge, DISABLED_ExactGrazeWithRoundedIntermediatesIsNoHit) {
+TEST(RotationEdgeEdge, ExactGrazeWithRoundedIntermediatesIsNoHit) {
   // A vertical moving segment at P = (a, b) (integers near 2^30, scaled by 2^-30: exact dyadic
   // data) sweeps the cylinder |x| = |P|; the fixed segment from T - (-a, b) to T + (-a, b) with
   // T = (b, a) touches it at T (|T| = |P|, T . (-a, b) = 0). The radius quadratic's products
@@ -1533,15 +1513,16 @@ TEST(RotationEdgeEdge, DISABLED_ExactGrazeWithRoundedIntermediatesIsNoHit) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Both edges in one plane z = const (KERNEL BUG, disabled)
+// Both edges in one plane z = const (regression: found by this test, fixed with the in-plane
+// normals)
 //
 // rotation_edge_edge solves this case as circle-segment intersections, but then orients the
 // shadow-rule normal as d = (turned m10) x n10, which for two edges in a plane z = const is
 // parallel to z, perpendicular to every velocity: v . d = 0 and the contact is always rejected
 // as a graze. The branch can never report a hit (unless the edges are parallel at contact).
 // The in-plane normal (across the fixed edge for an end of the moving one, across the moving
-// edge for an end of the fixed one) would give the answers below. Enable once fixed.
-TEST(RotationEdgeEdge, DISABLED_BothInOnePlaneZConst) {
+// edge for an end of the fixed one) gives the answers below.
+TEST(RotationEdgeEdge, BothInOnePlaneZConst) {
   // Fixed end (1.5, 2, 0) (radius 5/2, at angle A43) meets the radial moving edge (2..3, 0, 0)
   // at s = 1/2 after A43. The moving end at radius 3 would reach the fixed edge x = 3/2 only at
   // pi/3, and the other ends never. Velocity at the contact (-2, 3/2, 0); every in-plane normal

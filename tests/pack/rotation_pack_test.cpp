@@ -27,7 +27,9 @@ TEST_P(RotationPackTest, StableAndNotInterpenetrating) {
   scene.floor = c.floor;
   scene.sliding = c.sliding;
   const Pack pack = run_scene(scene);
-  if (std::string(c.scene).find("fine_medium") != std::string::npos) EXPECT_GE(pack.grains.size(), 1000u);
+  if (std::string(c.scene).find("fine_medium") != std::string::npos) {
+    EXPECT_GE(pack.grains.size(), 1000u);
+  }
   EXPECT_EQ(pack.stats.forced_stops, 0u);
   expect_no_interpenetration(pack);
   expect_every_grain_stable(pack);
