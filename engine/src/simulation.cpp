@@ -145,7 +145,12 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
   // regions it depended on. The first that fails waits for the next round, and with it all after
   // it (order matters). With one thread the window is one grain: plain sequential settling.
   // Either way the pack is the sequential one, bit for bit.
-  const std::size_t window = threads > 1 ? static_cast<std::size_t>(2 * threads) : 1;
+  // The window adapts: it grows while rounds commit everything and shrinks when a conflict
+  // stops a round (a wide box of small grains keeps it wide, a narrow one of large grains keeps
+  // it small). It only changes how much work is speculative, never the result.
+  const std::size_t window_min = threads > 1 ? static_cast<std::size_t>(threads + 1) : 1;
+  const std::size_t window_max = threads > 1 ? static_cast<std::size_t>(8 * threads) : 1;
+  std::size_t window = threads > 1 ? static_cast<std::size_t>(2 * threads) : 1;
   std::deque<Slot> flight;
   std::vector<Slot*> work;
   bool done = false;
@@ -167,11 +172,13 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
     } else {
       tbb::parallel_for(std::size_t(0), work.size(), [&](std::size_t i) { settle(*work[i], *workers.local()); });
     }
+    bool conflict = false;
     while (!flight.empty() && !done && store.size() < scene.max_grains) {
       Slot& slot = flight.front();
       if (conflicts(slot)) {
         slot.dirty = true;
         ++stats.resettled;
+        conflict = true;
         break;
       }
       ++processed;
@@ -232,6 +239,11 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
     }
     // The ray index changes only between rounds (no query runs while it is rebuilt).
     rays.update();
+    if (threads > 1) {
+      const std::size_t step = static_cast<std::size_t>(threads);
+      window = conflict ? std::max(window_min, window > step ? window - step : window_min)
+                        : std::min(window_max, window + step);
+    }
     if (options.progress && Clock::now() - last_progress > std::chrono::duration<double>(options.progress_interval_s)) {
       last_progress = Clock::now();
       options.progress({store.size(), processed, store.top() - origin.y, elapsed()});
