@@ -16,6 +16,7 @@ add_library(settle3d_engine STATIC
   src/grain_stream.cpp
   src/icosphere.cpp
   src/mesh.cpp
+  src/pack_file.cpp
   src/morphology.cpp
   src/pathway.cpp
   src/ray_index.cpp

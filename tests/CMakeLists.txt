@@ -21,13 +21,16 @@ settle3d_test(engine_tests
   engine/grain_mesh_test.cpp
   engine/grain_stream_test.cpp
   engine/analysis_test.cpp
+  engine/pack_file_test.cpp
 )
+target_compile_definitions(engine_tests PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 
 # Command-line tests run the real binary.
 set(SETTLE3D_TEST_LIBS "")
 settle3d_test(cli_tests
   cli/bad_input_test.cpp
   cli/determinism_test.cpp
+  cli/resume_test.cpp
 )
 add_dependencies(cli_tests settle3d)
 target_compile_definitions(cli_tests PRIVATE SETTLE3D_BINARY="$<TARGET_FILE:settle3d>"

@@ -13,6 +13,7 @@
 #include "settle3d/analysis.h"
 #include "settle3d/errors.h"
 #include "settle3d/exports.h"
+#include "settle3d/pack_file.h"
 #include "settle3d/simulation.h"
 #include "settle3d/version.h"
 
@@ -22,7 +23,12 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 
-extern "C" void on_signal(int) { g_stop.store(true); }
+// First SIGINT/SIGTERM: stop after the grains in flight and write what has settled. A second
+// one ends the program at once (the default action is restored).
+extern "C" void on_signal(int sig) {
+  g_stop.store(true);
+  std::signal(sig, SIG_DFL);
+}
 
 void prepare_output_dir(const fs::path& dir) {
   std::error_code ec;
@@ -35,6 +41,7 @@ void prepare_output_dir(const fs::path& dir) {
 struct RunArgs {
   std::string scene;
   std::string out_dir;
+  std::string resume_dir;
   std::int64_t seed = -1;
   std::int64_t max_grains = -1;
   int threads = 0;
@@ -44,12 +51,33 @@ struct RunArgs {
 
 int cmd_run(const RunArgs& args) {
   const s3d::Scene scene = s3d::load_scene(args.scene);
-  const fs::path out(args.out_dir);
-  prepare_output_dir(out);
+  if (args.out_dir.empty() && args.resume_dir.empty())
+    throw s3d::InputError("run: give the output folder with -o OUTDIR (or --resume OUTDIR)");
+  if (!args.out_dir.empty() && !args.resume_dir.empty() && fs::path(args.out_dir) != fs::path(args.resume_dir))
+    throw s3d::InputError("run: --resume writes into the folder it resumes; -o names another one");
+  const fs::path out(args.resume_dir.empty() ? args.out_dir : args.resume_dir);
 
   s3d::RunOptions options;
   if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
   if (args.max_grains >= 0) options.max_grains = static_cast<std::uint64_t>(args.max_grains);
+  s3d::Pack previous;
+  if (!args.resume_dir.empty()) {
+    const fs::path file = out / "pack.s3d";
+    previous = s3d::read_pack_file(file);
+    if (previous.scene.text != scene.text)
+      throw s3d::InputError(file.string() + ": was made from another scene than " + args.scene +
+                            " (a run resumes with the scene file it started from)");
+    if (previous.stats.stop_reason != "interrupted")
+      throw s3d::InputError(file.string() + ": that run is complete (stopped: " + previous.stats.stop_reason +
+                            "); nothing to resume");
+    if (options.seed && *options.seed != previous.scene.seed)
+      throw s3d::InputError("run: --seed " + std::to_string(*options.seed) + " differs from the seed of " +
+                            file.string() + " (" + std::to_string(previous.scene.seed) + ")");
+    options.seed = previous.scene.seed;
+    if (!options.max_grains) options.max_grains = previous.scene.max_grains;
+    options.resume = &previous;
+  }
+  prepare_output_dir(out);
   options.threads = args.threads;
   if (args.trace_grain >= 0) options.trace_grain = static_cast<std::uint64_t>(args.trace_grain);
   options.stop = &g_stop;
@@ -71,13 +99,14 @@ int cmd_run(const RunArgs& args) {
   std::signal(SIGTERM, SIG_DFL);
 
   const s3d::PackAnalysis analysis = s3d::analyze(pack);
+  s3d::write_pack_file(pack, out / "pack.s3d");
   s3d::write_obj(pack, out / "pack.obj");
   s3d::write_vrml(pack, out / "pack.wrl");
   s3d::write_poly(pack, out / "pack.poly");
   s3d::write_report(pack, analysis, out / "report.json");
   if (!args.quiet) {
     std::cout << s3d::summary(pack, analysis);
-    std::cout << "pack:   " << (out / "pack.obj").string() << " (also pack.wrl, pack.poly)\n";
+    std::cout << "pack:   " << (out / "pack.s3d").string() << " (also pack.obj, pack.wrl, pack.poly)\n";
     std::cout << "report: " << (out / "report.json").string() << "\n";
   }
   return pack.stats.stop_reason == "interrupted" ? 130 : 0;
@@ -103,7 +132,9 @@ int main(int argc, char** argv) {
   RunArgs run_args;
   CLI::App* run = app.add_subcommand("run", "settle the grains of a scene and write pack + report");
   run->add_option("scene", run_args.scene, "scene file (TOML)")->required();
-  run->add_option("-o,--out", run_args.out_dir, "output folder (created if missing)")->required();
+  run->add_option("-o,--out", run_args.out_dir, "output folder (created if missing)");
+  run->add_option("--resume", run_args.resume_dir,
+                  "continue the interrupted run in this folder (same scene file; writes into it)");
   run->add_option("--seed", run_args.seed, "random seed (overrides [run] seed)")->check(CLI::NonNegativeNumber);
   run->add_option("--max-grains", run_args.max_grains, "stop after this many settled grains")
       ->check(CLI::PositiveNumber);

@@ -328,6 +328,7 @@ Scene parse_scene(const std::string& text, const std::string& source_name) {
   }
   Scene scene;
   scene.source = source_name;
+  scene.text = text;
   r.check_keys(root, "", {"box", "run", "boundaries", "grain"});
   read_box(r, root, scene);
   read_run(r, root, scene);

@@ -38,7 +38,9 @@ Pack make_pack(const Scene& scene, const SettledStore& store, RunStats stats) {
     p.kind = s.kind;
     p.fraction = s.fraction;
     p.stream_index = s.stream_index;
+    p.class_id = s.class_id;
     p.sieve_diameter = s.sieve_diameter;
+    p.bounding_radius = s.bounding_radius;
     p.volume = s.volume;
     p.area = s.area;
     p.mass_g = s.mass_g;
@@ -133,12 +135,50 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
   };
 
   RunStats stats;
-  stats.threads = threads;
   std::uint32_t above_in_a_row = 0;
   std::uint64_t processed = 0;
+  if (options.resume) {
+    // Rebuild the settled store and the grid in id order, put the stream back where it stopped
+    // (replaying it: each grain's class depends on the masses generated before it), and carry
+    // the counters on. The ray index is rebuilt from scratch: it only prunes, never decides.
+    const Pack& old = *options.resume;
+    std::vector<Vec3> verts(old.vertices_per_grain);
+    for (std::size_t g = 0; g < old.grains.size(); ++g) {
+      const PackGrain& p = old.grains[g];
+      SettledGrain rec;
+      rec.stream_index = p.stream_index;
+      rec.class_id = p.class_id;
+      rec.kind = p.kind;
+      rec.fraction = p.fraction;
+      rec.sieve_diameter = p.sieve_diameter;
+      rec.volume = p.volume;
+      rec.area = p.area;
+      rec.mass_g = p.mass_g;
+      rec.max_diameter = p.max_diameter;
+      rec.bounding_radius = p.bounding_radius;
+      rec.cg = {p.cg[0], p.cg[1], p.cg[2]};
+      rec.orientation = Eigen::Quaterniond(p.orientation[0], p.orientation[1], p.orientation[2], p.orientation[3]);
+      rec.steps = p.steps;
+      for (std::uint32_t i = 0; i < old.vertices_per_grain; ++i) {
+        const auto v = old.vertex(g, i);
+        verts[i] = {v[0], v[1], v[2]};
+        rec.bounds.grow(verts[i]);
+      }
+      const std::uint32_t id = store.add(rec, verts);
+      grid.insert(id, rec.cg);
+    }
+    rays.update();
+    stats = old.stats;
+    stats.stop_reason.clear();
+    processed = old.stats.grains_generated;
+    above_in_a_row = old.stats.above_in_a_row;
+    for (std::uint64_t k = 0; k < processed; ++k) stream.next();
+  }
+  stats.threads = threads;
+  const double elapsed_before = stats.elapsed_s;
   std::vector<Vec3> world;
   auto last_progress = start;
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  auto elapsed = [&] { return elapsed_before + std::chrono::duration<double>(Clock::now() - start).count(); };
   // Speculative settling (docs/performance.md): up to `window` grains are in flight. Each round
   // settles the ones that need it in parallel, against the store as it is; then the grains are
   // committed in stream order, each kept only if nothing committed since its snapshot meets the
@@ -260,6 +300,7 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
     }
   }
   stats.grains_generated = processed;
+  stats.above_in_a_row = above_in_a_row;
   stats.elapsed_s = elapsed();
   if (options.progress) options.progress({store.size(), processed, store.top() - origin.y, stats.elapsed_s});
   return make_pack(scene, store, std::move(stats));

@@ -15,7 +15,9 @@ struct PackGrain {
   std::uint32_t kind = 0;      // index into Scene::grains
   std::uint32_t fraction = 0;  // index into that kind's fractions
   std::uint64_t stream_index = 0;
+  std::uint32_t class_id = 0;   // (kind, fraction) class in scene order
   double sieve_diameter = 0.0;  // mm
+  double bounding_radius = 0.0; // largest distance of a vertex from the CG, mm
   double volume = 0.0;          // mm3, whole grain
   double area = 0.0;            // mm2, whole grain
   double mass_g = 0.0;
@@ -40,6 +42,7 @@ struct RunStats {
   std::string stop_reason;             // "full", "max_grains" or "interrupted"
   double elapsed_s = 0.0;
   int threads = 1;
+  std::uint32_t above_in_a_row = 0;    // grains settled entirely above the top, last in a row
 };
 
 struct Pack {

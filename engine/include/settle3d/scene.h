@@ -39,6 +39,7 @@ enum class SidesMode { stop, wall, periodic };
 
 struct Scene {
   std::filesystem::path source;  // the scene file, for messages and the report
+  std::string text;              // its TOML text, kept in saved packs (pack.s3d)
 
   std::array<double, 3> box_origin{0.0, 0.0, 0.0};  // mm; the box is origin + [0, size]
   std::array<double, 3> box_size{3.0, 3.0, 3.0};    // mm; x, y (vertical), z

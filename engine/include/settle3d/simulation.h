@@ -29,8 +29,12 @@ struct RunOptions {
   // Called from the simulating thread about every progress_interval_s; keep it cheap.
   std::function<void(const Progress&)> progress;
   double progress_interval_s = 0.5;
-  // Set (e.g. by a signal handler) to stop after the grain in flight; the pack so far is returned.
+  // Set (e.g. by a signal handler) to stop after the grains in flight; the pack so far is
+  // returned, with stop_reason "interrupted".
   const std::atomic<bool>* stop = nullptr;
+  // Continue an interrupted run: its grains, counters and place in the grain stream. The scene
+  // must be the one it was made from; the result is the pack an uninterrupted run gives.
+  const Pack* resume = nullptr;
 };
 
 Pack run_scene(const Scene& scene, const RunOptions& options = {});

@@ -1,0 +1,25 @@
+// pack.s3d: a saved pack, exact and self-contained (docs/pack_file.md has the layout).
+//
+// It holds the scene file's text, the effective seed and grain cap, the run's state and
+// counters, the shared topology and every grain's record and vertices as the bits of the doubles,
+// so a pack read back is the pack that was written, and an interrupted run can be resumed to the
+// very same result. A 64-bit checksum covers everything after the header.
+#pragma once
+
+#include <filesystem>
+
+#include "settle3d/pack.h"
+
+namespace s3d {
+
+inline constexpr std::uint32_t kPackFileVersion = 1;
+
+// Writes atomically (temporary file + rename).
+void write_pack_file(const Pack& pack, const std::filesystem::path& path);
+
+// Throws InputError naming the file and what is wrong: missing, not a settle3d pack, written by
+// a newer version, truncated, checksum mismatch, or inconsistent contents. Never crashes on bad
+// data.
+Pack read_pack_file(const std::filesystem::path& path);
+
+}  // namespace s3d

@@ -1,0 +1,209 @@
+#include "settle3d/pack_file.h"
+
+#include <bit>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "atomic_file.h"
+#include "settle3d/errors.h"
+
+namespace s3d {
+namespace {
+
+constexpr char kMagic[8] = {'S', 'E', 'T', 'T', 'L', 'E', '3', 'D'};
+constexpr std::size_t kHeaderSize = 8 + 4 + 4 + 8;  // magic, version, reserved, payload length
+
+// FNV-1a, 64 bit: simple, byte-order free, good enough to catch corruption (not an adversary).
+std::uint64_t fnv1a(const char* data, std::size_t n) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= static_cast<unsigned char>(data[i]);
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+// Little-endian writer and reader of fixed-size fields.
+class Writer {
+ public:
+  void u32(std::uint32_t v) { raw(v, 4); }
+  void u64(std::uint64_t v) { raw(v, 8); }
+  void f64(double v) { raw(std::bit_cast<std::uint64_t>(v), 8); }
+  void str(const std::string& s) {
+    u64(s.size());
+    out_.append(s);
+  }
+  std::string& bytes() { return out_; }
+
+ private:
+  void raw(std::uint64_t v, int n) {
+    for (int i = 0; i < n; ++i) out_.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+  }
+  std::string out_;
+};
+
+class Reader {
+ public:
+  Reader(const std::string& path, const char* data, std::size_t n) : path_(path), data_(data), n_(n) {}
+  std::uint32_t u32() { return static_cast<std::uint32_t>(raw(4)); }
+  std::uint64_t u64() { return raw(8); }
+  double f64() { return std::bit_cast<double>(raw(8)); }
+  std::string str() {
+    const std::uint64_t len = u64();
+    need(len, "a text field");
+    std::string s(data_ + at_, len);
+    at_ += len;
+    return s;
+  }
+  // A count of items of `item_bytes` each that must still fit into the payload.
+  std::uint64_t count(std::uint64_t item_bytes, const char* what) {
+    const std::uint64_t n = u64();
+    if (item_bytes > 0 && n > (n_ - at_) / item_bytes) fail(std::string("corrupt: ") + what + " larger than the file");
+    return n;
+  }
+  bool done() const { return at_ == n_; }
+  [[noreturn]] void fail(const std::string& what) const { throw InputError(path_ + ": " + what); }
+
+ private:
+  void need(std::uint64_t n, const char* what) const {
+    if (n > n_ - at_) fail(std::string("truncated or corrupt (") + what + " runs past the end)");
+  }
+  std::uint64_t raw(int n) {
+    need(static_cast<std::uint64_t>(n), "a number");
+    std::uint64_t v = 0;
+    for (int i = 0; i < n; ++i) v |= std::uint64_t(static_cast<unsigned char>(data_[at_ + i])) << (8 * i);
+    at_ += n;
+    return v;
+  }
+  std::string path_;
+  const char* data_;
+  std::size_t n_, at_ = 0;
+};
+
+}  // namespace
+
+void write_pack_file(const Pack& pack, const std::filesystem::path& path) {
+  Writer w;
+  w.str(pack.scene.text);
+  w.str(pack.scene.source.string());
+  w.u64(pack.scene.seed);
+  w.u64(pack.scene.max_grains);
+  const RunStats& st = pack.stats;
+  for (std::uint64_t v : {st.grains_generated, st.removed_sliding, st.removed_jammed, st.forced_stops,
+                          st.translations, st.rotations, st.drop_pairs, st.sweeps, st.sweep_pairs, st.resettled})
+    w.u64(v);
+  w.f64(st.elapsed_s);
+  w.u32(static_cast<std::uint32_t>(st.threads));
+  w.u32(st.above_in_a_row);
+  w.str(st.stop_reason);
+  w.u32(pack.vertices_per_grain);
+  w.u64(pack.triangles.size());
+  for (const auto& t : pack.triangles)
+    for (std::uint32_t k : t) w.u32(k);
+  w.u64(pack.grains.size());
+  for (const PackGrain& g : pack.grains) {
+    w.u32(g.kind);
+    w.u32(g.fraction);
+    w.u32(g.class_id);
+    w.u32(g.steps);
+    w.u64(g.stream_index);
+    for (double v : {g.sieve_diameter, g.volume, g.area, g.mass_g, g.max_diameter, g.bounding_radius}) w.f64(v);
+    for (double v : g.cg) w.f64(v);
+    for (double v : g.orientation) w.f64(v);
+  }
+  w.u64(pack.vertices.size());
+  for (double v : pack.vertices) w.f64(v);
+
+  std::string file(kMagic, 8);
+  Writer h;
+  h.u32(kPackFileVersion);
+  h.u32(0);
+  h.u64(w.bytes().size());
+  file += h.bytes();
+  file += w.bytes();
+  Writer c;
+  c.u64(fnv1a(w.bytes().data(), w.bytes().size()));
+  file += c.bytes();
+  write_file_atomically(path, file);
+}
+
+Pack read_pack_file(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(name + ": cannot read the pack file (" +
+                     (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file") + ")");
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  if (!in && !in.eof()) throw InputError(name + ": cannot read the pack file");
+  const std::string file = buf.str();
+  if (file.size() < 8 || std::memcmp(file.data(), kMagic, 8) != 0)
+    throw InputError(name + ": not a settle3d pack file (no SETTLE3D signature)");
+  if (file.size() < kHeaderSize + 8) throw InputError(name + ": truncated pack file (incomplete header)");
+  Reader header(name, file.data() + 8, kHeaderSize - 8);
+  const std::uint32_t version = header.u32();
+  header.u32();
+  const std::uint64_t length = header.u64();
+  if (version > kPackFileVersion)
+    throw InputError(name + ": written by a newer settle3d (pack format " + std::to_string(version) +
+                     "; this version reads up to " + std::to_string(kPackFileVersion) + ")");
+  if (version == 0) throw InputError(name + ": corrupt pack file (format version 0)");
+  if (length != file.size() - kHeaderSize - 8)
+    throw InputError(name + ": truncated or corrupt pack file (" + std::to_string(file.size()) +
+                     " bytes, the header says " + std::to_string(length + kHeaderSize + 8) + ")");
+  const char* payload = file.data() + kHeaderSize;
+  Reader sum(name, payload + length, 8);
+  if (sum.u64() != fnv1a(payload, length)) throw InputError(name + ": corrupt pack file (checksum mismatch)");
+
+  Reader r(name, payload, length);
+  Pack pack;
+  const std::string text = r.str();
+  const std::string source = r.str();
+  try {
+    pack.scene = parse_scene(text, source);
+  } catch (const InputError& e) {
+    r.fail(std::string("the scene it holds does not load: ") + e.what());
+  }
+  pack.scene.seed = r.u64();
+  pack.scene.max_grains = r.u64();
+  RunStats& st = pack.stats;
+  for (std::uint64_t* v : {&st.grains_generated, &st.removed_sliding, &st.removed_jammed, &st.forced_stops,
+                           &st.translations, &st.rotations, &st.drop_pairs, &st.sweeps, &st.sweep_pairs, &st.resettled})
+    *v = r.u64();
+  st.elapsed_s = r.f64();
+  st.threads = static_cast<int>(r.u32());
+  st.above_in_a_row = r.u32();
+  st.stop_reason = r.str();
+  pack.vertices_per_grain = r.u32();
+  const std::uint64_t triangles = r.count(12, "triangle list");
+  pack.triangles.resize(triangles);
+  for (auto& t : pack.triangles)
+    for (std::uint32_t& k : t) {
+      k = r.u32();
+      if (k >= pack.vertices_per_grain) r.fail("corrupt: a triangle names a vertex beyond the grain's");
+    }
+  const std::uint64_t grains = r.count(16 + 8 + 13 * 8, "grain list");
+  pack.grains.resize(grains);
+  for (PackGrain& g : pack.grains) {
+    g.kind = r.u32();
+    g.fraction = r.u32();
+    g.class_id = r.u32();
+    g.steps = r.u32();
+    g.stream_index = r.u64();
+    for (double* v : {&g.sieve_diameter, &g.volume, &g.area, &g.mass_g, &g.max_diameter, &g.bounding_radius}) *v = r.f64();
+    for (double& v : g.cg) v = r.f64();
+    for (double& v : g.orientation) v = r.f64();
+    if (g.kind >= pack.scene.grains.size() || g.fraction >= pack.scene.grains[g.kind].fractions.size())
+      r.fail("corrupt: a grain's type or size class is not in the scene");
+  }
+  const std::uint64_t values = r.count(8, "vertex list");
+  if (values != grains * pack.vertices_per_grain * 3) r.fail("corrupt: vertex count does not match the grains");
+  pack.vertices.resize(values);
+  for (double& v : pack.vertices) v = r.f64();
+  if (!r.done()) r.fail("corrupt: unexpected data after the vertices");
+  return pack;
+}
+
+}  // namespace s3d

@@ -1,0 +1,153 @@
+// pack.s3d: written and read back exactly; every kind of damage is refused with a message naming
+// the file (never a crash); an interrupted run resumes to the very pack an uninterrupted one gives.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "settle3d/errors.h"
+#include "settle3d/pack_file.h"
+#include "settle3d/simulation.h"
+
+namespace s3d {
+namespace {
+
+namespace fs = std::filesystem;
+
+Scene test_scene(bool rotation) {
+  Scene s = load_scene(std::string(SETTLE3D_SCENES) + (rotation ? "/quartz_medium_tr.toml" : "/quartz_medium_t.toml"));
+  return s;
+}
+
+fs::path temp_file(const std::string& name) {
+  return fs::temp_directory_path() / ("settle3d_packfile_" + std::to_string(::getpid()) + "_" + name);
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void spit(const fs::path& p, const std::string& bytes) { std::ofstream(p, std::ios::binary) << bytes; }
+
+void expect_same_grains(const Pack& a, const Pack& b) {
+  ASSERT_EQ(a.grains.size(), b.grains.size());
+  ASSERT_EQ(a.vertices.size(), b.vertices.size());
+  EXPECT_EQ(std::memcmp(a.vertices.data(), b.vertices.data(), a.vertices.size() * sizeof(double)), 0);
+  for (std::size_t g = 0; g < a.grains.size(); ++g) {
+    EXPECT_EQ(a.grains[g].stream_index, b.grains[g].stream_index);
+    EXPECT_EQ(a.grains[g].kind, b.grains[g].kind);
+    EXPECT_EQ(a.grains[g].cg, b.grains[g].cg);
+    EXPECT_EQ(a.grains[g].orientation, b.grains[g].orientation);
+  }
+}
+
+TEST(PackFile, RoundTripIsExact) {
+  const Pack pack = run_scene(test_scene(true));
+  const fs::path path = temp_file("roundtrip.s3d");
+  write_pack_file(pack, path);
+  const Pack back = read_pack_file(path);
+  expect_same_grains(pack, back);
+  EXPECT_EQ(back.triangles, pack.triangles);
+  EXPECT_EQ(back.scene.text, pack.scene.text);
+  EXPECT_EQ(back.scene.seed, pack.scene.seed);
+  EXPECT_EQ(back.stats.stop_reason, pack.stats.stop_reason);
+  EXPECT_EQ(back.stats.rotations, pack.stats.rotations);
+  // Writing what was read gives the same bytes.
+  const fs::path again = temp_file("again.s3d");
+  write_pack_file(back, again);
+  EXPECT_EQ(slurp(path), slurp(again));
+  fs::remove(path);
+  fs::remove(again);
+}
+
+// Each kind of damage: a clear InputError naming the file, never a crash.
+TEST(PackFile, DamageIsRefusedWithAMessage) {
+  const Pack pack = run_scene(test_scene(false));
+  const fs::path good = temp_file("good.s3d");
+  write_pack_file(pack, good);
+  const std::string bytes = slurp(good);
+  struct Damage {
+    const char* name;
+    std::string bytes;
+    const char* expect;
+  };
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] ^= 0x20;
+  std::string newer = bytes;
+  newer[8] = 2;  // format version field (little endian)
+  std::string wrong_magic = bytes;
+  wrong_magic[0] = 'X';
+  const Damage cases[] = {
+      {"truncated", bytes.substr(0, bytes.size() - 100), "truncated"},
+      {"header only", bytes.substr(0, 20), "truncated"},
+      {"empty", std::string(), "not a settle3d pack"},
+      {"flipped bit", flipped, "checksum"},
+      {"newer version", newer, "newer settle3d"},
+      {"not a pack", wrong_magic, "not a settle3d pack"},
+      {"extra bytes", bytes + "junk", "truncated or corrupt"},
+  };
+  for (const Damage& d : cases) {
+    const fs::path p = temp_file(std::string("damaged_") + d.name);
+    spit(p, d.bytes);
+    try {
+      read_pack_file(p);
+      ADD_FAILURE() << d.name << ": accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << d.name << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find(d.expect), std::string::npos) << d.name << ": " << e.what();
+    }
+    fs::remove(p);
+  }
+  EXPECT_THROW(read_pack_file(temp_file("missing.s3d")), InputError);
+  fs::remove(good);
+}
+
+// Stop a run after about n grains (through the same flag a signal handler sets), save it, read it
+// back, resume: the result equals the uninterrupted run's, grain for grain and bit for bit.
+void expect_resume_matches(const Scene& scene, std::uint64_t stop_after, int threads) {
+  RunOptions plain;
+  plain.threads = threads;
+  const Pack full = run_scene(scene, plain);
+
+  std::atomic<bool> stop{false};
+  RunOptions first;
+  first.threads = threads;
+  first.stop = &stop;
+  first.progress_interval_s = 0.0;  // report every round
+  first.progress = [&](const Progress& p) {
+    if (p.settled >= stop_after) stop.store(true);
+  };
+  const Pack part = run_scene(scene, first);
+  ASSERT_EQ(part.stats.stop_reason, "interrupted");
+  ASSERT_LT(part.grains.size(), full.grains.size());
+  const fs::path path = temp_file("part.s3d");
+  write_pack_file(part, path);
+  const Pack saved = read_pack_file(path);
+  fs::remove(path);
+
+  RunOptions second;
+  second.threads = threads;
+  second.resume = &saved;
+  const Pack resumed = run_scene(saved.scene, second);
+  EXPECT_EQ(resumed.stats.stop_reason, full.stats.stop_reason);
+  EXPECT_EQ(resumed.stats.grains_generated, full.stats.grains_generated);
+  EXPECT_EQ(resumed.stats.removed_sliding, full.stats.removed_sliding);
+  EXPECT_EQ(resumed.stats.removed_jammed, full.stats.removed_jammed);
+  expect_same_grains(resumed, full);
+}
+
+TEST(Resume, TranslationRunResumesToTheSamePack) { expect_resume_matches(test_scene(false), 60, 1); }
+TEST(Resume, RotationRunResumesToTheSamePack) { expect_resume_matches(test_scene(true), 150, 1); }
+TEST(Resume, ParallelSlidingRunResumesToTheSamePack) {
+  Scene s = load_scene(std::string(SETTLE3D_SCENES) + "/quartz_feldspar_mica_medium_trs.toml");
+  expect_resume_matches(s, 120, 2);
+}
+
+}  // namespace
+}  // namespace s3d
