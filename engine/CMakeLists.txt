@@ -7,8 +7,12 @@ add_library(settle3d_engine STATIC
   src/box_clip.cpp
   src/contact_finder.cpp
   src/din4022.cpp
+  src/export_csv.cpp
   src/export_obj.cpp
   src/export_poly.cpp
+  src/export_stl.cpp
+  src/export_voxels.cpp
+  src/export_vtp.cpp
   src/export_vrml.cpp
   src/falling_grain.cpp
   src/finite_volume_grid.cpp
@@ -16,13 +20,19 @@ add_library(settle3d_engine STATIC
   src/grain_stream.cpp
   src/icosphere.cpp
   src/mesh.cpp
+  src/pack_contacts.cpp
   src/pack_file.cpp
   src/morphology.cpp
   src/pathway.cpp
+  src/porosity_regions.cpp
+  src/profile_plot.cpp
+  src/png_writer.cpp
   src/ray_index.cpp
+  src/render.cpp
   src/report.cpp
   src/rotation_sweep.cpp
   src/scene_loader.cpp
+  src/sections.cpp
   src/settled_store.cpp
   src/simulation.cpp
   src/support_polygon.cpp

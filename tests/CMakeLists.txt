@@ -22,6 +22,8 @@ settle3d_test(engine_tests
   engine/grain_stream_test.cpp
   engine/analysis_test.cpp
   engine/pack_file_test.cpp
+  engine/sections_test.cpp
+  engine/export_test.cpp
 )
 target_compile_definitions(engine_tests PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 
@@ -49,3 +51,10 @@ settle3d_test(pack_tests
   pack/rotation_pack_test.cpp
 )
 target_compile_definitions(pack_tests PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")
+
+# The hard cases of ../shared/BRIEF.md, built by hand and as whole runs.
+set(SETTLE3D_TEST_LIBS settle3d_engine Eigen3::Eigen TBB::tbb embree)
+settle3d_test(hard_case_tests
+  hard_cases/hard_case_test.cpp
+)
+target_compile_definitions(hard_case_tests PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")

@@ -15,7 +15,7 @@ class AxialBins {
  public:
   // Bins spanning [lo, hi]; intervals outside are clamped into the end bins.
   void reset(double lo, double hi, std::size_t items) {
-    bins_ = static_cast<int>(std::clamp<std::size_t>(items / 4, 1, 64));
+    bins_ = static_cast<int>(std::clamp<std::size_t>(items / 4, 1, 4096));
     lo_ = lo;
     const double span = hi - lo;
     inv_width_ = span > 0.0 ? bins_ / span : 0.0;

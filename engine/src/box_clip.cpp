@@ -7,11 +7,6 @@
 namespace s3d {
 namespace {
 
-struct SoupTriangle {
-  Vec3 v[3];
-  bool cap;  // made by a cut, not part of the grain's surface
-};
-
 void clip_soup(const std::vector<SoupTriangle>& in, Vec3 n, double d, std::vector<SoupTriangle>& out) {
   out.clear();
   bool have_anchor = false;
@@ -34,18 +29,14 @@ void clip_soup(const std::vector<SoupTriangle>& in, Vec3 n, double d, std::vecto
 
 }  // namespace
 
-InsideMeasure measure_inside_box(std::span<const Vec3> vertices,
-                                 std::span<const std::array<std::uint32_t, 3>> triangles,
-                                 const Aabb& box) {
+void clip_to_box(std::span<const Vec3> vertices, std::span<const std::array<std::uint32_t, 3>> triangles,
+                 const Aabb& box, std::vector<SoupTriangle>& soup) {
+  soup.clear();
   Aabb bounds;
   for (const Vec3& v : vertices) bounds.grow(v);
-  InsideMeasure m;
-  if (!bounds.overlaps(box)) return m;
-
-  std::vector<SoupTriangle> soup, next;
+  if (!bounds.overlaps(box)) return;
   soup.reserve(triangles.size());
   for (const auto& t : triangles) soup.push_back({{vertices[t[0]], vertices[t[1]], vertices[t[2]]}, false});
-
   // Only the faces the grain crosses need a cut.
   const struct {
     Vec3 n;
@@ -56,11 +47,23 @@ InsideMeasure measure_inside_box(std::span<const Vec3> vertices,
       {{0, 1, 0}, box.hi.y, bounds.hi.y > box.hi.y},   {{0, -1, 0}, -box.lo.y, bounds.lo.y < box.lo.y},
       {{0, 0, 1}, box.hi.z, bounds.hi.z > box.hi.z},   {{0, 0, -1}, -box.lo.z, bounds.lo.z < box.lo.z},
   };
+  std::vector<SoupTriangle> next;
   for (const auto& p : planes) {
     if (!p.crossed) continue;
     clip_soup(soup, p.n, p.d, next);
     soup.swap(next);
   }
+}
+
+InsideMeasure measure_inside_box(std::span<const Vec3> vertices,
+                                 std::span<const std::array<std::uint32_t, 3>> triangles,
+                                 const Aabb& box) {
+  InsideMeasure m;
+  std::vector<SoupTriangle> soup;
+  clip_to_box(vertices, triangles, box, soup);
+  if (soup.empty()) return m;
+  Aabb bounds;
+  for (const Vec3& v : vertices) bounds.grow(v);
   // Divergence theorem against the centre of the clipped grain's box: the terms stay of the
   // grain's size however large the box is, so there is little cancellation.
   const Vec3 lo{std::max(bounds.lo.x, box.lo.x), std::max(bounds.lo.y, box.lo.y), std::max(bounds.lo.z, box.lo.z)};

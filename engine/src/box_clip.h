@@ -25,4 +25,13 @@ InsideMeasure measure_inside_box(std::span<const Vec3> vertices,
                                  std::span<const std::array<std::uint32_t, 3>> triangles,
                                  const Aabb& box);
 
+// The clipped surface itself: the grain's triangles inside the box plus the fan caps that close
+// each cut (cap = true). A closed chain: cutting it by a plane gives closed section outlines.
+struct SoupTriangle {
+  Vec3 v[3];
+  bool cap;  // made by a cut, not part of the grain's surface
+};
+void clip_to_box(std::span<const Vec3> vertices, std::span<const std::array<std::uint32_t, 3>> triangles,
+                 const Aabb& box, std::vector<SoupTriangle>& out);
+
 }  // namespace s3d

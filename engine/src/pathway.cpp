@@ -190,7 +190,25 @@ bool Pathway::hinge_motion(const FallingGrain& grain, const Contact& c1, const C
     a = -1.0 * a;
     descent = -descent;
   }
-  if (!(descent < -1e-12 * kern::norm(u))) return false;  // no torque about this axis
+  if (!(descent < -1e-12 * kern::norm(u))) {
+    // No torque about this axis: the CG lies in the vertical plane through it. Below the axis
+    // the grain would hang (it cannot, for convex grains on supports that push up); above it, it
+    // is balanced on a ridge, an unstable balance like apex on apex: it tips the way the
+    // surfaces under it slope (the contacts' mean normal across the axis), else in a direction
+    // fixed by the grain's index. Either sense lowers the CG, at second order.
+    if (!(u.y > 0.0)) return false;
+    Vec3 w = c1.normal + c2.normal;
+    w.y = 0.0;
+    w -= kern::dot(w, a) * a;
+    if (!(kern::norm(w) > 1e-9)) {
+      const double angle = 2.399963229728653 * static_cast<double>(grain.spec().index);  // golden angle
+      w = Vec3{std::cos(angle), 0.0, std::sin(angle)};
+      w -= kern::dot(w, a) * a;
+      if (!(kern::norm(w) > 1e-9)) return false;  // a vertical axis: the grain spins, it does not tip
+    }
+    if (kern::dot(kern::cross(a, u), w) < 0.0) a = -1.0 * a;
+    descent = 0.0;
+  }
   m.axis.origin = c1.point;
   m.axis.direction = a;
   m.lever = kern::norm(u);
@@ -254,18 +272,23 @@ bool Pathway::try_turn(FallingGrain& grain, const Motion& m) {
 
 bool Pathway::slides_off(const std::vector<Vec3>& points, const std::vector<int>& hull, Vec3 cg) const {
   if (!scene_.sliding || hull.size() < 3) return false;
-  // The contact triangle under the CG: a fan triangle of the support polygon containing it.
+  // The contact plane (section 11) is that of a contact triangle under the CG. With more than
+  // three contacts several triangles of support-polygon corners hold the CG's projection; the
+  // grain rests on the flattest of them, so it slides only if even that one is too steep.
   auto side = [](Vec3 o, Vec3 a, Vec3 p) { return (a.x - o.x) * (p.z - o.z) - (a.z - o.z) * (p.x - o.x); };
-  std::size_t pick = 1;
-  for (std::size_t i = 1; i + 1 < hull.size(); ++i) {
-    const Vec3 a = points[hull[0]], b = points[hull[i]], c = points[hull[i + 1]];
-    if (side(a, b, cg) >= 0.0 && side(b, c, cg) >= 0.0 && side(c, a, cg) >= 0.0) {
-      pick = i;
-      break;
-    }
-  }
-  const double slope = contact_plane_slope(points[hull[0]], points[hull[pick]], points[hull[pick + 1]]);
-  return slope > scene_.friction_angle_deg * kPi / 180.0;
+  double flattest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < hull.size(); ++i)
+    for (std::size_t j = i + 1; j < hull.size(); ++j)
+      for (std::size_t k = j + 1; k < hull.size(); ++k) {
+        const Vec3 a = points[hull[i]], b = points[hull[j]], c = points[hull[k]];
+        const double s0 = side(a, b, cg), s1 = side(b, c, cg), s2 = side(c, a, cg);
+        const bool holds = (s0 >= 0.0 && s1 >= 0.0 && s2 >= 0.0) || (s0 <= 0.0 && s1 <= 0.0 && s2 <= 0.0);
+        if (holds) flattest = std::min(flattest, contact_plane_slope(a, b, c));
+      }
+  // The CG is inside the polygon (the grain is stable), so some corner triangle holds it; if
+  // rounding on an edge left none, there is nothing steeper to go by than the polygon's fan.
+  if (!std::isfinite(flattest)) flattest = contact_plane_slope(points[hull[0]], points[hull[1]], points[hull[2]]);
+  return flattest > scene_.friction_angle_deg * kPi / 180.0;
 }
 
 PathwayResult Pathway::run(FallingGrain& grain) {

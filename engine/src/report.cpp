@@ -20,12 +20,13 @@ const char* sides_name(SidesMode m) {
 
 }  // namespace
 
-std::string report_json(const Pack& pack, const PackAnalysis& a) {
+namespace {
+
+// The report's figures, as members of the object `j` has open.
+void report_members(JsonWriter& j, const Pack& pack, const PackAnalysis& a) {
   const Scene& scene = pack.scene;
   const RunStats& st = pack.stats;
   using ull = unsigned long long;
-  JsonWriter j;
-  j.begin_object();
   j.key("settle3d_version").value(kVersion);
   j.key("scene").value(scene.source.string());
   j.key("seed").value(ull(scene.seed));
@@ -82,8 +83,59 @@ std::string report_json(const Pack& pack, const PackAnalysis& a) {
   j.key("threads").value(st.threads);
   j.key("elapsed_s").value(st.elapsed_s);
   j.key("grains_per_s").value(st.elapsed_s > 0.0 ? double(a.grains_settled) / st.elapsed_s : 0.0);
+}
+
+}  // namespace
+
+std::string report_json(const Pack& pack, const PackAnalysis& a) {
+  JsonWriter j;
+  j.begin_object();
+  report_members(j, pack, a);
   j.end_object();
   return j.str();
+}
+
+void write_analysis_json(const Pack& pack, const PackAnalysis& a, const AnalysisExtras& x,
+                         const std::filesystem::path& path) {
+  using ull = unsigned long long;
+  JsonWriter j;
+  j.begin_object();
+  report_members(j, pack, a);
+  j.key("sections").begin_array();
+  double mean = 0.0;
+  for (const Section& s : x.sections) {
+    j.begin_object();
+    j.key("axis").value(axis_name(s.plane.axis));
+    j.key("position_mm").value(s.plane.position_mm);
+    j.key("grain_area_mm2").value(s.grain_area_mm2);
+    j.key("porosity_2d").value(s.porosity);
+    j.end_object();
+    mean += s.porosity / static_cast<double>(x.sections.size());
+  }
+  j.end_array();
+  if (!x.sections.empty()) j.key("porosity_2d_mean").value(mean);
+  j.key("window").begin_object();
+  j.key("lo_mm").begin_array();
+  for (double v : x.window.lo) j.value(v);
+  j.end_array();
+  j.key("hi_mm").begin_array();
+  for (double v : x.window.hi) j.value(v);
+  j.end_array();
+  j.key("porosity").value(x.window_porosity.porosity);
+  j.key("contacts_per_grain").value(x.window_contacts_mean);
+  j.end_object();
+  if (x.contacts) {
+    j.key("contacts").begin_object();
+    j.key("tolerance_rel").value(x.contacts->tol_rel);
+    j.key("pairs").value(ull(x.contacts->pairs.size()));
+    j.key("per_grain_mean").value(x.contacts->mean);
+    j.key("histogram").begin_array();
+    for (std::size_t c : x.contacts->histogram) j.value(ull(c));
+    j.end_array();
+    j.end_object();
+  }
+  j.end_object();
+  write_file_atomically(path, j.str());
 }
 
 void write_report(const Pack& pack, const PackAnalysis& analysis, const std::filesystem::path& path) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "settle3d/pack.h"
+#include "settle3d/sections.h"  // Axis
 
 namespace s3d {
 
@@ -39,6 +40,29 @@ struct PackAnalysis {
 };
 
 PackAnalysis analyze(const Pack& pack);
+
+// An axis-aligned region of the box (a window away from walls, floor and top, or a slab).
+struct Region {
+  std::array<double, 3> lo{}, hi{};
+};
+
+// Porosity of a region: grains clipped exactly to it (periodic images included).
+struct RegionPorosity {
+  double volume_mm3 = 0.0, grain_volume_mm3 = 0.0, porosity = 0.0;
+};
+RegionPorosity porosity_in(const Pack& pack, const Region& region);
+
+// The box shrunk by `margin_mm` on every side, floor and top included (InputError if nothing is
+// left).
+Region interior_window(const Pack& pack, double margin_mm);
+
+// Porosity in `slabs` equal slabs along an axis (exact, like the total porosity).
+struct PorosityProfile {
+  Axis axis = Axis::y;
+  double slab_mm = 0.0;
+  std::vector<double> centre_mm, porosity;
+};
+PorosityProfile porosity_profile(const Pack& pack, Axis axis, std::size_t slabs);
 
 // Sorting coefficients from (sieve diameter, mass) samples; exposed for tests.
 SortingCoefficients sorting_coefficients(std::vector<std::pair<double, double>> size_mass);

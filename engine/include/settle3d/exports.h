@@ -2,11 +2,15 @@
 // Every writer goes through a temporary file and a rename: a file is either complete or absent.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
 #include "settle3d/analysis.h"
+#include "settle3d/contacts.h"
 #include "settle3d/pack.h"
+#include "settle3d/sections.h"
 
 namespace s3d {
 
@@ -25,10 +29,58 @@ void write_poly(const Pack& pack, const std::filesystem::path& path);
 void write_report(const Pack& pack, const PackAnalysis& analysis, const std::filesystem::path& path);
 std::string report_json(const Pack& pack, const PackAnalysis& analysis);
 
+// analysis.json of `settle3d analyze`: the report's figures plus thin sections, the interior
+// window and contacts per grain.
+struct AnalysisExtras {
+  std::vector<Section> sections;
+  Region window;
+  RegionPorosity window_porosity;
+  double window_contacts_mean = 0.0;
+  const PackContacts* contacts = nullptr;
+};
+void write_analysis_json(const Pack& pack, const PackAnalysis& analysis, const AnalysisExtras& extras,
+                         const std::filesystem::path& path);
+
 // Short human summary for the end of a run.
 std::string summary(const Pack& pack, const PackAnalysis& analysis);
 
+// Grain list: id, type, fraction, sieve size, volume, area, CG, orientation quaternion, number of
+// grain-grain contacts, floor and wall contact.
+void write_grain_csv(const Pack& pack, const PackContacts& contacts, const std::filesystem::path& path);
+
+// Porosity profile as CSV (position, porosity) and as a PNG plot.
+void write_profile_csv(const PorosityProfile& profile, const std::filesystem::path& path);
+void write_profile_png(const PorosityProfile& profile, const std::filesystem::path& path);
+
 // Display colour of a grain type (r, g, b in 0..1), shared by VRML, VTK and pictures.
 std::array<double, 3> type_colour(const std::string& type);
+
+// Binary STL: every triangle of every grain; the 16-bit attribute of each triangle holds the
+// grain id + 1 (modulo 65536), the 80-byte header says so. (ASCII STL with one `solid
+// grain_<id>` per grain: write_stl_ascii.)
+void write_stl(const Pack& pack, const std::filesystem::path& path);
+void write_stl_ascii(const Pack& pack, const std::filesystem::path& path);
+
+// VTK XML PolyData (.vtp) for ParaView: the grains' triangles with per-cell data grain_id,
+// type_id, volume_mm3 and diameter_mm (of the grain the cell belongs to).
+void write_vtp(const Pack& pack, const std::filesystem::path& path);
+
+// Voxel image of the box: uint8 .raw (x fastest, then y, then z) with a MetaImage .mhd header
+// (DimSize, ElementSpacing, Offset). Each voxel is classified by its centre, inside or outside
+// the grains, exactly (ray parity along x with crossings computed in double).
+struct VoxelOptions {
+  double voxel_mm = 0.01;
+  int pore_value = 0;  // value of pore voxels (0: pnextract's convention, 1: PoreSpy's True)
+  enum class Labels { none, grain, type } labels = Labels::none;  // optional label image
+  std::uint64_t max_voxels = 2'000'000'000ULL;  // refuse (InputError) beyond this
+};
+struct VoxelResult {
+  std::array<std::uint64_t, 3> dims{};
+  double porosity = 0.0;  // fraction of pore voxels
+};
+// Writes <base>.raw and <base>.mhd (and, with labels, <base>_labels.raw/.mhd: grain id + 1 as
+// uint32, or type id + 1 as uint8, 0 for pore). Throws InputError for voxel_mm <= 0 or a grid
+// larger than max_voxels.
+VoxelResult write_voxels(const Pack& pack, const VoxelOptions& options, const std::filesystem::path& base);
 
 }  // namespace s3d

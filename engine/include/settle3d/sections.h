@@ -1,0 +1,48 @@
+// Thin sections (paper section 12, Table 3, Fig. 11): exact cross-sections of the pack on planes
+// normal to x, y or z, their 2D porosity, and pictures of them.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include "settle3d/pack.h"
+
+namespace s3d {
+
+enum class Axis : int { x = 0, y = 1, z = 2 };
+
+struct SectionPlane {
+  Axis axis = Axis::y;
+  double position_mm = 0.0;  // absolute coordinate of the plane
+};
+
+// The section's own 2D frame (u, v), v up in pictures: a plane normal to x is seen as (z, y), to
+// z as (x, y), to y (a horizontal cut, seen from above) as (x, z).
+struct SectionOutline {
+  std::uint32_t grain = 0;
+  std::vector<std::array<double, 4>> segments;  // (u0, v0, u1, v1): closed outlines, consistently directed
+  double area_mm2 = 0.0;
+};
+
+struct Section {
+  SectionPlane plane;
+  std::array<double, 2> lo{}, hi{};  // the box face rectangle in (u, v)
+  double rect_area_mm2 = 0.0;
+  double grain_area_mm2 = 0.0;
+  double porosity = 0.0;  // 2D: pore area / rectangle area
+  std::vector<SectionOutline> outlines;
+};
+
+// Exact section of the grains inside the box (grains clipped to it; periodic images included).
+// Throws InputError when the plane lies outside the box.
+Section cut_section(const Pack& pack, SectionPlane plane);
+
+// PNG of a section: pore space white, grains coloured by type, a scale bar; width in pixels.
+void write_section_png(const Pack& pack, const Section& section, const std::filesystem::path& path,
+                       int width_px = 1000);
+
+const char* axis_name(Axis a);
+
+}  // namespace s3d

@@ -1,0 +1,44 @@
+// Tables for spreadsheets and scripts: the grain list and porosity profiles.
+#include "atomic_file.h"
+#include "settle3d/exports.h"
+#include "text_format.h"
+
+namespace s3d {
+
+void write_grain_csv(const Pack& pack, const PackContacts& contacts, const std::filesystem::path& path) {
+  std::string out =
+      "id,type,fraction,sieve_mm,volume_mm3,area_mm2,max_diameter_mm,cg_x,cg_y,cg_z,q_w,q_x,q_y,q_z,"
+      "contacts,on_floor,on_wall,stream_index\n";
+  for (std::size_t g = 0; g < pack.grains.size(); ++g) {
+    const PackGrain& p = pack.grains[g];
+    const GrainKind& kind = pack.scene.grains[p.kind];
+    append_number(out, static_cast<unsigned long long>(g));
+    out += ',' + kind.type + ',' + kind.fractions[p.fraction].name;
+    for (double v : {p.sieve_diameter, p.volume, p.area, p.max_diameter, p.cg[0], p.cg[1], p.cg[2],
+                     p.orientation[0], p.orientation[1], p.orientation[2], p.orientation[3]}) {
+      out += ',';
+      append_number(out, v);
+    }
+    const GrainContacts& c = contacts.per_grain[g];
+    out += ',';
+    append_number(out, static_cast<unsigned long long>(c.grains));
+    out += c.floor ? ",1" : ",0";
+    out += c.wall ? ",1," : ",0,";
+    append_number(out, static_cast<unsigned long long>(p.stream_index));
+    out += '\n';
+  }
+  write_file_atomically(path, out);
+}
+
+void write_profile_csv(const PorosityProfile& profile, const std::filesystem::path& path) {
+  std::string out = std::string(axis_name(profile.axis)) + "_mm,porosity\n";
+  for (std::size_t k = 0; k < profile.porosity.size(); ++k) {
+    append_number(out, profile.centre_mm[k]);
+    out += ',';
+    append_number(out, profile.porosity[k]);
+    out += '\n';
+  }
+  write_file_atomically(path, out);
+}
+
+}  // namespace s3d

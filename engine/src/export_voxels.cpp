@@ -1,0 +1,434 @@
+// Voxel image of the box for pore-scale simulators (pnextract, PoreSpy, OpenPNM, LBM codes): a
+// uint8 grain/pore image with a MetaImage header, and optionally a label image.
+//
+// Grid. dims[a] = ceil(box_size[a] / voxel_mm), cubic voxels of edge voxel_mm starting at the box
+// origin, so the grid covers the box and, when a side is not a whole number of voxels, sticks out
+// of it by less than one voxel (a voxel is never stretched: spacing stays the one asked for). The
+// quotient is taken with a relative slack of 1e-12 so that 3.0 / 0.01 - whatever its rounding -
+// gives 300 voxels and not a 301st sliver layer. Voxel (i, j, k) has its centre at
+// origin + (i + 0.5) * voxel_mm per axis, that expression as evaluated in double being the sample
+// point, and the MetaImage Offset is the centre of voxel (0, 0, 0), as ITK reads it.
+//
+// Classification. A voxel is solid when its centre lies in a grain. Each row of centres along x
+// (one per (y, z)) is a ray; a grain's surface crosses it where the row point lies in the
+// (y, z)-projection of a triangle, at an x interpolated in double. Rows of a regular grid pass
+// through projected edges and vertices all the time (flat faces, a row at the height of a
+// vertex), where a naive inside test counts a crossing twice or not at all and the parity, and
+// with it the whole rest of the row, flips. So the point-in-projected-triangle test is exact and
+// breaks ties consistently:
+//  - the three orientation signs come from an exact 2D predicate (Shewchuk's filter, then an
+//    exact expansion sum of the six coordinate products);
+//  - a zero sign is decided by simulation of simplicity: the row point is moved to
+//    (y + eps, z + eps^2) for an infinitesimal eps, the same point for every triangle of a grain.
+//    The perturbed point is on no projected edge of positive length, so it lies in exactly as many
+//    triangles as the (perturbed) ray crosses the surface - the crossings of a closed mesh come in
+//    entry/exit pairs. Triangles seen edge-on (zero projected area) can never contain it.
+// Crossings are then sorted per (row, grain) and paired: the centres with entry <= x <= exit are
+// solid. Parity is taken per grain, not over the whole row, so two touching grains whose surfaces
+// overlap by a rounding error cannot cancel each other. Only a centre within rounding distance of
+// a surface (where "inside" has no meaning at double precision) can go either way.
+//
+// Periodic sides: a grain that sticks out of a side also occupies the box at its images shifted
+// by +-size_x and +-size_z (as the analysis counts it). An image is treated as a grain of its own
+// by testing the row point shifted back onto the original grain, so the tie rule stays consistent
+// within the image.
+//
+// Labels: where two touching grains overlap by a rounding error, the voxel takes the higher id.
+//
+// Files: data files are written before their headers, each through write_file_atomically, so a
+// header that exists always names a complete data file. Values outside what the header can
+// promise (voxel size, pore value, grid size) are refused before any file is touched.
+//
+// Speed: triangles are binned by the z rows (slices) their projection covers and, within a slice,
+// tested only against the y rows their projection covers; slices are independent and run in
+// parallel, each writing its own part of the image, so the output does not depend on the number
+// of threads.
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "atomic_file.h"
+#include "settle3d/errors.h"
+#include "settle3d/exports.h"
+#include "text_format.h"
+
+#if defined(__FAST_MATH__)
+#error "export_voxels.cpp needs IEEE semantics (exact predicate): do not compile it with -ffast-math"
+#endif
+
+namespace s3d {
+namespace {
+
+// ---- Exact 2D orientation with a simulation-of-simplicity tie break ------------------------------
+
+// Exact sum of doubles as a nonoverlapping expansion (Shewchuk's Grow-Expansion with zero
+// elimination); its sign is the sign of its largest (last) component.
+struct Expansion {
+  double c[16];
+  int n = 0;
+  void add(double b) {
+    double q = b;
+    int m = 0;
+    for (int i = 0; i < n; ++i) {
+      const double s = q + c[i];
+      const double bv = s - q;
+      const double av = s - bv;
+      const double err = (q - av) + (c[i] - bv);
+      q = s;
+      if (err != 0.0) c[m++] = err;
+    }
+    if (q != 0.0 || m == 0) c[m++] = q;
+    n = m;
+  }
+  void add_product(double a, double b) {  // a * b exactly, as two doubles (TwoProduct)
+    const double p = a * b;
+    add(std::fma(a, b, -p));
+    add(p);
+  }
+  int sign() const { return n == 0 ? 0 : (c[n - 1] > 0.0) - (c[n - 1] < 0.0); }
+};
+
+// Sign of (b - a) x (p - a) in the (u, v) plane, exactly; `approx` gets its double value.
+int orient_exact(double au, double av, double bu, double bv, double pu, double pv, double& approx) {
+  const double left = (bu - au) * (pv - av);
+  const double right = (bv - av) * (pu - au);
+  const double det = left - right;
+  approx = det;
+  // Shewchuk's filter (orient2d, error bound A): when the terms differ in sign, or the result is
+  // far enough from zero, the computed sign is the exact one.
+  double sum;
+  if (left > 0.0) {
+    if (right <= 0.0) return (det > 0.0) - (det < 0.0);
+    sum = left + right;
+  } else if (left < 0.0) {
+    if (right >= 0.0) return (det > 0.0) - (det < 0.0);
+    sum = -left - right;
+  } else {
+    return (det > 0.0) - (det < 0.0);
+  }
+  constexpr double eps = std::numeric_limits<double>::epsilon() / 2;  // 2^-53
+  constexpr double bound_a = (3.0 + 16.0 * eps) * eps;
+  if (det >= bound_a * sum || -det >= bound_a * sum) return (det > 0.0) - (det < 0.0);
+  // Expanded into products of raw coordinates (the au * av terms cancel), nothing rounded.
+  Expansion e;
+  e.add_product(bu, pv);
+  e.add_product(-bu, av);
+  e.add_product(-au, pv);
+  e.add_product(-bv, pu);
+  e.add_product(bv, au);
+  e.add_product(av, pu);
+  return e.sign();
+}
+
+// Orientation of the point (pu + eps, pv + eps^2). Antisymmetric in a, b like the exact one, so
+// two triangles sharing an edge always put the point on opposite sides of it. Zero only for a
+// projected edge of zero length.
+int orient_sos(double au, double av, double bu, double bv, double pu, double pv, double& approx) {
+  const int s = orient_exact(au, av, bu, bv, pu, pv, approx);
+  if (s != 0) return s;
+  if (bv != av) return bv < av ? 1 : -1;  // d/d(eps) = -(bv - av)
+  if (bu != au) return bu > au ? 1 : -1;  // d/d(eps^2) = bu - au
+  return 0;
+}
+
+// ---- Grid --------------------------------------------------------------------------------------
+
+struct Grid {
+  std::array<std::uint64_t, 3> dims{};
+  std::array<std::vector<double>, 3> centre;  // sample coordinates per axis
+  double voxel = 0.0;
+  std::uint64_t count() const { return dims[0] * dims[1] * dims[2]; }
+};
+
+std::string number(double v) {
+  std::string s;
+  append_number(s, v);
+  return s;
+}
+
+Grid make_grid(const Scene& scene, const VoxelOptions& options) {
+  const double v = options.voxel_mm;
+  if (!std::isfinite(v) || !(v > 0.0))
+    throw InputError("voxel size: must be a positive number of mm, got " + number(v));
+  if (options.pore_value != 0 && options.pore_value != 1)
+    throw InputError("voxel pore value: must be 0 or 1, got " + std::to_string(options.pore_value));
+  static const char* const axis = "xyz";
+  Grid g;
+  g.voxel = v;
+  double total = 1.0;
+  std::array<double, 3> n{};
+  for (int a = 0; a < 3; ++a) {
+    const double size = scene.box_size[a];
+    if (!std::isfinite(size) || !(size > 0.0))
+      throw InputError(std::string("voxel image: box size along ") + axis[a] + " must be positive, got " +
+                       number(size));
+    const double q = size / v;
+    n[a] = std::max(1.0, std::ceil(q - q * 1e-12));
+    total *= n[a];
+  }
+  // Compared in double first: an absurd voxel size would overflow the integer product.
+  const double limit = static_cast<double>(options.max_voxels);
+  if (!(total <= limit))
+    throw InputError("voxel size " + number(v) + " mm gives a grid of " + number(n[0]) + " x " + number(n[1]) +
+                     " x " + number(n[2]) + " = " + number(total) + " voxels, more than the limit of " +
+                     std::to_string(options.max_voxels));
+  for (int a = 0; a < 3; ++a) {
+    if (n[a] > static_cast<double>(std::numeric_limits<std::uint32_t>::max()))
+      throw InputError(std::string("voxel size ") + number(v) + " mm gives " + number(n[a]) + " voxels along " +
+                       axis[a] + ", more than 4294967295");
+    g.dims[a] = static_cast<std::uint64_t>(n[a]);
+    g.centre[a].resize(g.dims[a]);
+    for (std::uint64_t i = 0; i < g.dims[a]; ++i)
+      g.centre[a][i] = scene.box_origin[a] + (static_cast<double>(i) + 0.5) * v;
+  }
+  if (g.count() > options.max_voxels)  // the double product may have rounded down onto the limit
+    throw InputError("voxel size " + number(v) + " mm gives " + std::to_string(g.count()) +
+                     " voxels, more than the limit of " + std::to_string(options.max_voxels));
+  return g;
+}
+
+// Indices of the centres in [lo, hi], widened by one on each side: bins only have to be
+// conservative, the exact test decides.
+std::pair<std::size_t, std::size_t> index_range(const std::vector<double>& c, double lo, double hi) {
+  const std::size_t first = static_cast<std::size_t>(std::lower_bound(c.begin(), c.end(), lo) - c.begin());
+  const std::size_t last = static_cast<std::size_t>(std::upper_bound(c.begin(), c.end(), hi) - c.begin());
+  return {first > 0 ? first - 1 : 0, std::min(c.size(), last + 1)};
+}
+
+// ---- Voxelisation ------------------------------------------------------------------------------
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Instance {  // a grain, or one of its periodic images
+  std::uint32_t grain;
+  double dx, dz;  // shift of the image
+};
+
+struct BinEntry {
+  std::uint32_t instance;
+  std::uint32_t triangle;
+};
+
+struct Crossing {
+  std::uint32_t row;  // y index
+  std::uint32_t instance;
+  double x;
+  bool operator<(const Crossing& o) const {
+    if (row != o.row) return row < o.row;
+    if (instance != o.instance) return instance < o.instance;
+    return x < o.x;
+  }
+};
+
+// Left uninitialised on allocation: every slice sets its own part in the parallel loop, which
+// spares a serial pass over memory that costs more than the classification itself.
+struct Buffer {
+  std::unique_ptr<char[]> bytes;
+  std::uint64_t size = 0;
+  explicit Buffer(std::uint64_t n) : bytes(n ? new char[n] : nullptr), size(n) {}
+  std::string_view view() const { return {bytes.get(), size}; }
+};
+
+struct Images {
+  Buffer solid;   // uint8 per voxel
+  Buffer labels;  // empty, uint8 (type) or uint32 LE (grain) per voxel
+  std::uint64_t solid_count = 0;
+};
+
+Images voxelise(const Pack& pack, const VoxelOptions& options, const Grid& grid) {
+  const Scene& scene = pack.scene;
+  const std::uint64_t nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2];
+  const auto& xs = grid.centre[0];
+  const auto& ys = grid.centre[1];
+  const auto& zs = grid.centre[2];
+  const double half = 0.5 * grid.voxel;
+
+  // Grains and the images that can reach the grid.
+  std::vector<Instance> instances;
+  const int span = scene.sides == SidesMode::periodic ? 1 : 0;
+  for (std::size_t g = 0; g < pack.grains.size(); ++g) {
+    double lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+    for (std::uint32_t i = 0; i < pack.vertices_per_grain; ++i) {
+      const auto p = pack.vertex(g, i);
+      for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
+    }
+    if (hi[1] < ys.front() - half || lo[1] > ys.back() + half) continue;
+    for (int di = -span; di <= span; ++di) {
+      for (int dk = -span; dk <= span; ++dk) {
+        const double dx = di * scene.box_size[0], dz = dk * scene.box_size[2];
+        if (hi[0] + dx < xs.front() - half || lo[0] + dx > xs.back() + half) continue;
+        if (hi[2] + dz < zs.front() - half || lo[2] + dz > zs.back() + half) continue;
+        instances.push_back({static_cast<std::uint32_t>(g), dx, dz});
+      }
+    }
+  }
+
+  // Triangles binned by the slices (z rows) their projection covers, as a CSR table.
+  std::vector<std::size_t> start(nz + 1, 0);
+  std::vector<BinEntry> entries;
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<std::size_t> fill;
+    if (pass == 1) {
+      for (std::uint64_t k = 0; k < nz; ++k) start[k + 1] += start[k];
+      entries.resize(start[nz]);
+      fill.assign(start.begin(), start.end() - 1);
+    }
+    for (std::uint32_t inst = 0; inst < instances.size(); ++inst) {
+      const Instance& in = instances[inst];
+      for (std::uint32_t t = 0; t < pack.triangles.size(); ++t) {
+        const auto& tri = pack.triangles[t];
+        double lo = kInf, hi = -kInf;
+        for (std::uint32_t v : tri) {
+          const double z = pack.vertex(in.grain, v)[2] + in.dz;
+          lo = std::min(lo, z);
+          hi = std::max(hi, z);
+        }
+        const auto [k0, k1] = index_range(zs, lo, hi);
+        for (std::size_t k = k0; k < k1; ++k) {
+          if (pass == 0)
+            ++start[k + 1];
+          else
+            entries[fill[k]++] = {inst, t};
+        }
+      }
+    }
+  }
+
+  const auto solid_byte = static_cast<char>(1 - options.pore_value);
+  const auto pore_byte = static_cast<char>(options.pore_value);
+  const int label_bytes = options.labels == VoxelOptions::Labels::grain ? 4
+                          : options.labels == VoxelOptions::Labels::type ? 1
+                                                                           : 0;
+  Images out{Buffer(nx * ny * nz), Buffer(nx * ny * nz * label_bytes)};
+  char* const solid = out.solid.bytes.get();
+  char* const labels = out.labels.bytes.get();
+  std::vector<std::uint64_t> solid_in_slice(nz, 0);
+
+  tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, nz), [&](const tbb::blocked_range<std::uint64_t>& r) {
+    std::vector<Crossing> crossings;
+    for (std::uint64_t k = r.begin(); k != r.end(); ++k) {
+      crossings.clear();
+      for (std::size_t e = start[k]; e < start[k + 1]; ++e) {
+        const Instance& in = instances[entries[e].instance];
+        const auto& tri = pack.triangles[entries[e].triangle];
+        const auto a = pack.vertex(in.grain, tri[0]);
+        const auto b = pack.vertex(in.grain, tri[1]);
+        const auto c = pack.vertex(in.grain, tri[2]);
+        // The row point is moved onto the original grain (not the triangle onto the image), so all
+        // triangles of an image see one and the same point.
+        const double pz = zs[k] - in.dz;
+        const auto [j0, j1] = index_range(ys, std::min({a[1], b[1], c[1]}), std::max({a[1], b[1], c[1]}));
+        for (std::size_t j = j0; j < j1; ++j) {
+          const double py = ys[j];
+          double wc, wa, wb;  // sub-areas opposite c, a, b: barycentric weights
+          const int s0 = orient_sos(a[1], a[2], b[1], b[2], py, pz, wc);
+          if (s0 == 0) continue;
+          if (orient_sos(b[1], b[2], c[1], c[2], py, pz, wa) != s0) continue;
+          if (orient_sos(c[1], c[2], a[1], a[2], py, pz, wb) != s0) continue;
+          const double sum = wa + wb + wc;
+          double x = sum != 0.0 ? (wa * a[0] + wb * b[0] + wc * c[0]) / sum : (a[0] + b[0] + c[0]) / 3.0;
+          x = std::clamp(x, std::min({a[0], b[0], c[0]}), std::max({a[0], b[0], c[0]}));
+          crossings.push_back({static_cast<std::uint32_t>(j), entries[e].instance, x + in.dx});
+        }
+      }
+      std::sort(crossings.begin(), crossings.end());
+
+      const std::uint64_t slice = k * nx * ny;
+      std::fill(solid + slice, solid + slice + nx * ny, pore_byte);
+      if (label_bytes) std::fill(labels + slice * label_bytes, labels + (slice + nx * ny) * label_bytes, '\0');
+      for (std::size_t i = 0; i < crossings.size();) {
+        std::size_t end = i;
+        while (end < crossings.size() && crossings[end].row == crossings[i].row &&
+               crossings[end].instance == crossings[i].instance)
+          ++end;
+        // Pairs of entry and exit. A closed mesh always gives an even count; an unpaired last
+        // crossing (only an open mesh could leave one) is ignored rather than filling to the end.
+        const Instance& in = instances[crossings[i].instance];
+        const std::uint64_t row = slice + crossings[i].row * nx;
+        const std::uint32_t label = options.labels == VoxelOptions::Labels::grain
+                                        ? in.grain + 1
+                                        : pack.grains[in.grain].kind + 1;
+        for (std::size_t p = i; p + 1 < end; p += 2) {
+          const auto i0 = static_cast<std::uint64_t>(std::lower_bound(xs.begin(), xs.end(), crossings[p].x) - xs.begin());
+          const auto i1 = static_cast<std::uint64_t>(std::upper_bound(xs.begin(), xs.end(), crossings[p + 1].x) - xs.begin());
+          if (i0 >= i1) continue;
+          std::fill(solid + row + i0, solid + row + i1, solid_byte);
+          if (label_bytes == 1) {
+            std::fill(labels + row + i0, labels + row + i1, static_cast<char>(label & 0xFF));
+          } else if (label_bytes == 4) {
+            for (std::uint64_t v = row + i0; v < row + i1; ++v)
+              for (int byte = 0; byte < 4; ++byte) labels[4 * v + byte] = static_cast<char>((label >> (8 * byte)) & 0xFF);
+          }
+        }
+        i = end;
+      }
+      // Counted afterwards: touching grains may fill a voxel twice.
+      solid_in_slice[k] = static_cast<std::uint64_t>(std::count(solid + slice, solid + slice + nx * ny, solid_byte));
+    }
+  });
+  for (std::uint64_t c : solid_in_slice) out.solid_count += c;
+  return out;
+}
+
+// ---- Files -------------------------------------------------------------------------------------
+
+std::filesystem::path with_suffix(const std::filesystem::path& base, const std::string& suffix) {
+  return std::filesystem::path(base.string() + suffix);
+}
+
+// MetaImage header in the key order ITK writes; ElementDataFile must come last (a reader starts
+// reading data after it), and names the data file relative to the header's folder.
+std::string mhd_header(const Grid& grid, const char* element_type, const std::string& data_file) {
+  std::string out =
+      "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
+      "CompressedData = False\nTransformMatrix = 1 0 0 0 1 0 0 0 1\nOffset =";
+  for (int a = 0; a < 3; ++a) {
+    out += ' ';
+    append_number(out, grid.centre[a][0]);
+  }
+  out += "\nCenterOfRotation = 0 0 0\nElementSpacing =";
+  for (int a = 0; a < 3; ++a) {
+    out += ' ';
+    append_number(out, grid.voxel);
+  }
+  out += "\nDimSize =";
+  for (int a = 0; a < 3; ++a) {
+    out += ' ';
+    append_number(out, static_cast<unsigned long long>(grid.dims[a]));
+  }
+  out += "\nElementType = ";
+  out += element_type;
+  out += "\nElementDataFile = " + data_file + '\n';
+  return out;
+}
+
+}  // namespace
+
+VoxelResult write_voxels(const Pack& pack, const VoxelOptions& options, const std::filesystem::path& base) {
+  const Grid grid = make_grid(pack.scene, options);  // all refusals happen before any file is touched
+  const Images images = voxelise(pack, options, grid);
+
+  // Data before headers: a header that exists always points at a complete data file.
+  const std::string name = base.filename().string();
+  write_file_atomically(with_suffix(base, ".raw"), images.solid.view());
+  if (options.labels != VoxelOptions::Labels::none) {
+    const char* type = options.labels == VoxelOptions::Labels::grain ? "MET_UINT" : "MET_UCHAR";
+    write_file_atomically(with_suffix(base, "_labels.raw"), images.labels.view());
+    write_file_atomically(with_suffix(base, "_labels.mhd"), mhd_header(grid, type, name + "_labels.raw"));
+  }
+  write_file_atomically(with_suffix(base, ".mhd"), mhd_header(grid, "MET_UCHAR", name + ".raw"));
+
+  VoxelResult result;
+  result.dims = grid.dims;
+  result.porosity = static_cast<double>(grid.count() - images.solid_count) / static_cast<double>(grid.count());
+  return result;
+}
+
+}  // namespace s3d

@@ -1,0 +1,35 @@
+// Reading a Pack's geometry for the analyses: a grain's vertices, the box, and the periodic
+// images a grain may fill the box with.
+#pragma once
+
+#include <vector>
+
+#include "geometry.h"
+#include "settle3d/pack.h"
+
+namespace s3d {
+
+inline void grain_vertices(const Pack& pack, std::size_t g, std::vector<Vec3>& out) {
+  out.resize(pack.vertices_per_grain);
+  const double* v = pack.vertices.data() + 3 * g * pack.vertices_per_grain;
+  for (std::uint32_t i = 0; i < pack.vertices_per_grain; ++i) out[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+}
+
+inline Aabb pack_box(const Scene& scene) {
+  Aabb b;
+  b.lo = {scene.box_origin[0], scene.box_origin[1], scene.box_origin[2]};
+  b.hi = b.lo + Vec3{scene.box_size[0], scene.box_size[1], scene.box_size[2]};
+  return b;
+}
+
+// Shifts under which a stored grain also lies in the box: with periodic sides one box length
+// either way in x and z (a grain is stored at the image whose CG is inside), else none.
+inline std::vector<Vec3> image_shifts(const Scene& scene) {
+  if (scene.sides != SidesMode::periodic) return {Vec3{}};
+  std::vector<Vec3> out;
+  for (int di = -1; di <= 1; ++di)
+    for (int dk = -1; dk <= 1; ++dk) out.push_back({di * scene.box_size[0], 0.0, dk * scene.box_size[2]});
+  return out;
+}
+
+}  // namespace s3d

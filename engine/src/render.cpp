@@ -1,0 +1,152 @@
+// Ray-traced picture of a pack. All grains go into one Embree triangle mesh (geometry 0; a
+// triangle's grain is its index divided by the triangles per grain), coordinates relative to the
+// box centre so that float precision holds for boxes far from the origin. One primary ray per
+// pixel, Lambert shading from one light with a shadow ray, sky-grey background.
+#include "settle3d/render.h"
+
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "pack_geometry.h"
+#include "png_writer.h"
+#include "settle3d/errors.h"
+#include "settle3d/exports.h"
+
+namespace s3d {
+
+void render_pack(const Pack& pack, const RenderOptions& o, const std::filesystem::path& path) {
+  if (o.width < 16 || o.height < 16 || o.width > 16384 || o.height > 16384)
+    throw InputError("picture size must be from 16 to 16384 pixels a side, got " + std::to_string(o.width) + "x" +
+                     std::to_string(o.height));
+  const Aabb box = pack_box(pack.scene);
+  const Vec3 centre = 0.5 * (box.lo + box.hi);
+  Aabb all = box;
+  for (std::size_t i = 0; i + 2 < pack.vertices.size(); i += 3)
+    all.grow(Vec3{pack.vertices[i], pack.vertices[i + 1], pack.vertices[i + 2]});
+
+  RTCDevice device = rtcNewDevice("verbose=0");
+  if (!device) throw std::runtime_error("Embree: cannot create a device");
+  RTCScene scene = rtcNewScene(device);
+  RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  const std::size_t nv = pack.vertices.size() / 3, per = pack.triangles.size();
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, nv));
+  for (std::size_t i = 0; i < nv; ++i) {
+    vb[3 * i] = static_cast<float>(pack.vertices[3 * i] - centre.x);
+    vb[3 * i + 1] = static_cast<float>(pack.vertices[3 * i + 1] - centre.y);
+    vb[3 * i + 2] = static_cast<float>(pack.vertices[3 * i + 2] - centre.z);
+  }
+  auto* ib = static_cast<unsigned*>(
+      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, pack.grains.size() * per));
+  for (std::size_t g = 0; g < pack.grains.size(); ++g)
+    for (std::size_t t = 0; t < per; ++t)
+      for (int k = 0; k < 3; ++k)
+        ib[3 * (g * per + t) + k] = static_cast<unsigned>(g * pack.vertices_per_grain + pack.triangles[t][k]);
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(scene, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(scene);
+
+  // Camera: looking at the centre of everything, from the chosen side, far enough for all of it
+  // to fit a 30 degree field of view.
+  Vec3 dir, up{0, 1, 0};
+  switch (o.view) {
+    case RenderOptions::View::iso: dir = {1.0, 0.85, 1.6}; break;
+    case RenderOptions::View::front: dir = {0.0, 0.12, 1.0}; break;
+    case RenderOptions::View::side: dir = {1.0, 0.12, 0.0}; break;
+    case RenderOptions::View::top: dir = {0.0, 1.0, 0.0}; up = {0, 0, -1}; break;
+  }
+  dir = kern::normalized(dir);
+  const Vec3 look = 0.5 * (all.lo + all.hi) - centre;
+  const double radius = 0.5 * kern::norm(all.hi - all.lo);
+  const double fov = 30.0 * 3.14159265358979323846 / 180.0;
+  const double aspect = double(o.width) / o.height;
+  const double dist = radius / std::sin(0.5 * fov) * (aspect < 1.0 ? 1.0 / aspect : 1.0) * 1.05;
+  const Vec3 eye = look + dist * dir;
+  const Vec3 fwd = kern::normalized(look - eye);
+  const Vec3 right = kern::normalized(kern::cross(fwd, up));
+  const Vec3 cam_up = kern::cross(right, fwd);
+  const double tan_half = std::tan(0.5 * fov);
+  const Vec3 light = kern::normalized(dir + 0.6 * cam_up + 0.4 * right);
+
+  std::vector<std::array<std::uint8_t, 3>> colour(pack.scene.grains.size());
+  for (std::size_t k = 0; k < colour.size(); ++k) colour[k] = to_rgb8(type_colour(pack.scene.grains[k].type));
+
+  RgbImage img(o.width, o.height);
+  tbb::parallel_for(tbb::blocked_range<int>(0, o.height), [&](const tbb::blocked_range<int>& rows) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    for (int y = rows.begin(); y != rows.end(); ++y) {
+      for (int x = 0; x < o.width; ++x) {
+        const double sx = (2.0 * (x + 0.5) / o.width - 1.0) * tan_half * aspect;
+        const double sy = (1.0 - 2.0 * (y + 0.5) / o.height) * tan_half;
+        const Vec3 d = kern::normalized(fwd + sx * right + sy * cam_up);
+        RTCRayHit rh{};
+        rh.ray.org_x = float(eye.x), rh.ray.org_y = float(eye.y), rh.ray.org_z = float(eye.z);
+        rh.ray.dir_x = float(d.x), rh.ray.dir_y = float(d.y), rh.ray.dir_z = float(d.z);
+        rh.ray.tnear = 0.0f;
+        rh.ray.tfar = 1e30f;
+        rh.ray.mask = ~0u;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(scene, &ctx, &rh);
+        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+          const auto shade = static_cast<std::uint8_t>(235 - 25 * (double(y) / o.height));
+          img.set(x, y, {shade, shade, static_cast<std::uint8_t>(shade + 8)});
+          continue;
+        }
+        Vec3 n = kern::normalized(Vec3{rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z});
+        if (kern::dot(n, d) > 0.0) n = -1.0 * n;
+        double lit = std::max(0.0, kern::dot(n, light));
+        if (o.shadows && lit > 0.0) {
+          const Vec3 p = eye + double(rh.ray.tfar) * d;
+          RTCRay sr{};
+          const Vec3 so = p + (1e-4 * radius) * n;
+          sr.org_x = float(so.x), sr.org_y = float(so.y), sr.org_z = float(so.z);
+          sr.dir_x = float(light.x), sr.dir_y = float(light.y), sr.dir_z = float(light.z);
+          sr.tnear = 0.0f;
+          sr.tfar = 1e30f;
+          sr.mask = ~0u;
+          rtcOccluded1(scene, &ctx, &sr);
+          if (sr.tfar < 0.0f) lit *= 0.25;  // in shadow
+        }
+        const double k = 0.35 + 0.65 * lit;
+        const auto& c = colour[pack.grains[rh.hit.primID / per].kind];
+        img.set(x, y, {static_cast<std::uint8_t>(c[0] * k), static_cast<std::uint8_t>(c[1] * k),
+                       static_cast<std::uint8_t>(c[2] * k)});
+      }
+    }
+  });
+  rtcReleaseScene(scene);
+  rtcReleaseDevice(device);
+
+  // The box as a wire frame (projected corners).
+  auto project = [&](Vec3 p, int& px, int& py) {
+    const Vec3 q = p - centre - eye;
+    const double z = kern::dot(q, fwd);
+    if (!(z > 0.0)) return false;
+    px = static_cast<int>(std::lround((kern::dot(q, right) / z / (tan_half * aspect) + 1.0) * 0.5 * o.width));
+    py = static_cast<int>(std::lround((1.0 - kern::dot(q, cam_up) / z / tan_half) * 0.5 * o.height));
+    return true;
+  };
+  for (int e = 0; e < 12; ++e) {
+    const int axis = e / 4, a = e % 4;
+    Vec3 p0 = box.lo, p1 = box.lo;
+    const double lo[3] = {box.lo.x, box.lo.y, box.lo.z}, hi[3] = {box.hi.x, box.hi.y, box.hi.z};
+    double c0[3], c1[3];
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    c0[axis] = lo[axis];
+    c1[axis] = hi[axis];
+    c0[u] = c1[u] = (a & 1) ? hi[u] : lo[u];
+    c0[v] = c1[v] = (a & 2) ? hi[v] : lo[v];
+    p0 = {c0[0], c0[1], c0[2]};
+    p1 = {c1[0], c1[1], c1[2]};
+    int x0, y0, x1, y1;
+    if (project(p0, x0, y0) && project(p1, x1, y1)) img.line(x0, y0, x1, y1, {60, 60, 60});
+  }
+  write_png(img, path);
+}
+
+}  // namespace s3d
