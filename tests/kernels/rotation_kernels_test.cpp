@@ -16,7 +16,10 @@
 //     stopped by at least one of them;
 //  4. contacts that exist now (theta = 0), with rounded data: moving in gives 0, moving away the
 //     later crossing;
-//  5. regression tests for kernel bugs found here (exact grazes reported as hits when
+//  5. the batched twins (kernels/rotation_batch.h) against the scalar kernels, lane by lane and
+//     bit for bit, on every random and hand-built case above plus perturbed and near-boundary
+//     variants (the batched filter may only skip lanes the scalar kernel misses);
+//  6. regression tests for kernel bugs found here (exact grazes reported as hits when
 //     intermediates round, both edges in one plane z = const never hit, edge-edge contacts near
 //     the axis: missed when they exist now, angle off by more than 1e-9 rad); see their comments.
 // Inputs whose decision is legitimately ambiguous (the crossing within 1e-9 of a feature boundary,
@@ -38,6 +41,7 @@
 #include <string>
 #include <vector>
 
+#include "kernels/rotation_batch.h"
 #include "kernels/rotation_contact.h"
 #include "tests/reference/brute_force_rotation.h"
 
@@ -1538,6 +1542,272 @@ TEST(RotationEdgeEdge, BothInOnePlaneZConst) {
   const RotationHit k2 =
       rotation_edge_edge({1, 0, 0}, {5, 0, 0}, {3.9, 3.4, 0}, {0, 6, 0}, {-2, -3, 0}, 1, kTwoPi);
   expect_answer(k2, true, kA43, 1.0, 3.0 / 13.0, "moving end against the fixed edge");
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// Batched twins: the same answer as the scalar kernel on every lane, bit for bit.
+//
+// The filter pass of a batched kernel decides without trigonometry which lanes the scalar kernel
+// certainly misses; a wrong margin there would silently drop a contact (grains turning into each
+// other) in exactly the cases these campaigns are built to reach: contacts on edges and corners,
+// near tangency, near the axis and far from it, flat and vertical features, max_angle cutting a
+// contact off. So every random and hand-built case runs through the batch, in blocks of 64 lanes
+// of mixed cases (the vectorised loop and its tail), with the block's sense and max_angle taken
+// from one case and also set right at and next to each lane's own answer. Any difference fails.
+
+// Lanes of point-triangle pairs (12 columns) or edge-edge pairs (15 columns).
+template <int Columns>
+struct TestLanes {
+  std::vector<double> col[Columns];
+  void push(std::initializer_list<Vec3> points) {
+    int c = 0;
+    for (const Vec3& v : points) {
+      col[c++].push_back(v.x);
+      col[c++].push_back(v.y);
+      col[c++].push_back(v.z);
+    }
+  }
+  std::size_t size() const { return col[0].size(); }
+  Vec3 at(int first_column, std::size_t i) const {
+    return {col[first_column][i], col[first_column + 1][i], col[first_column + 2][i]};
+  }
+};
+
+s3d::kern::PointTriangleLanes view(const TestLanes<12>& l) {
+  return {l.col[0].data(), l.col[1].data(), l.col[2].data(),  l.col[3].data(),
+          l.col[4].data(), l.col[5].data(), l.col[6].data(),  l.col[7].data(),
+          l.col[8].data(), l.col[9].data(), l.col[10].data(), l.col[11].data()};
+}
+s3d::kern::EdgeEdgeLanes view(const TestLanes<15>& l) {
+  return {l.col[0].data(),  l.col[1].data(),  l.col[2].data(),  l.col[3].data(),  l.col[4].data(),
+          l.col[5].data(),  l.col[6].data(),  l.col[7].data(),  l.col[8].data(),  l.col[9].data(),
+          l.col[10].data(), l.col[11].data(), l.col[12].data(), l.col[13].data(), l.col[14].data()};
+}
+
+double scalar_angle(const TestLanes<12>& l, std::size_t i, double sense, double max_angle) {
+  return rotation_point_triangle(l.at(0, i), l.at(3, i), l.at(6, i), l.at(9, i), sense, max_angle).angle;
+}
+double scalar_angle(const TestLanes<15>& l, std::size_t i, double sense, double max_angle) {
+  return rotation_edge_edge(l.at(0, i), l.at(3, i), l.at(6, i), l.at(9, i), l.at(12, i), sense, max_angle).angle;
+}
+
+void run_batch(const TestLanes<12>& l, std::size_t n, double sense, double max_angle, double* angle, double* keep) {
+  s3d::kern::rotation_point_triangle_batch(view(l), n, sense, max_angle, angle, keep);
+}
+void run_batch(const TestLanes<15>& l, std::size_t n, double sense, double max_angle, double* angle, double* keep) {
+  s3d::kern::rotation_edge_edge_batch(view(l), n, sense, max_angle, angle, keep);
+}
+s3d::kern::BatchFirst run_first(const TestLanes<12>& l, std::size_t n, double sense, double max_angle, double* keep) {
+  return s3d::kern::rotation_point_triangle_first(view(l), n, sense, max_angle, keep);
+}
+s3d::kern::BatchFirst run_first(const TestLanes<15>& l, std::size_t n, double sense, double max_angle, double* keep) {
+  return s3d::kern::rotation_edge_edge_first(view(l), n, sense, max_angle, keep);
+}
+
+struct BatchStats {
+  long lanes = 0, hits = 0, filtered = 0, mismatches = 0;
+};
+
+bool same_angle(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+
+// One block: every lane's batched answer against the scalar kernel's, and the first contact
+// against the smallest scalar answer (lowest lane among equals).
+template <int Columns>
+void check_block(const TestLanes<Columns>& l, double sense, double max_angle, BatchStats& st, const char* what) {
+  const std::size_t n = l.size();
+  std::vector<double> angle(n), keep(n);
+  run_batch(l, n, sense, max_angle, angle.data(), keep.data());
+  double best = kNoAngle;
+  std::size_t best_lane = s3d::kern::kNoLane;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double want = scalar_angle(l, i, sense, max_angle);
+    ++st.lanes;
+    if (want != kNoAngle) ++st.hits;
+    if (keep[i] == 0.0) ++st.filtered;
+    if (keep[i] == 0.0 && want != kNoAngle && ++st.mismatches <= kMaxReported) {
+      std::string lane;
+      for (int c = 0; c < Columns; c += 3) lane += describe(l.at(c, i)) + " ";
+      ADD_FAILURE() << what << ": the filter dropped a hit at " << describe(want) << " (sense "
+                    << describe(sense) << ", max_angle " << describe(max_angle) << "): " << lane;
+    } else if (!same_angle(angle[i], want) && ++st.mismatches <= kMaxReported) {
+      ADD_FAILURE() << what << ": lane " << i << " batched " << describe(angle[i]) << ", scalar " << describe(want);
+    }
+    if (want < best) {
+      best = want;
+      best_lane = i;
+    }
+  }
+  const s3d::kern::BatchFirst first = run_first(l, n, sense, max_angle, keep.data());
+  if ((!same_angle(first.angle, best) || first.lane != best_lane) && ++st.mismatches <= kMaxReported)
+    ADD_FAILURE() << what << ": first contact " << describe(first.angle) << " in lane " << first.lane
+                  << ", scalar minimum " << describe(best) << " in lane " << best_lane;
+}
+
+// Blocks of 64 lanes from consecutive cases (the last one shorter: the vectorised loop's tail);
+// each block is run with the sense and max_angle of each of its first cases, then with max_angle
+// at, just below and just above the answers the scalar kernel gives.
+template <int Columns>
+void check_blocks(const TestLanes<Columns>& all, const std::vector<double>& senses,
+                  const std::vector<double>& max_angles, BatchStats& st, const char* what) {
+  constexpr std::size_t kBlock = 64;
+  for (std::size_t b = 0; b < all.size(); b += kBlock) {
+    TestLanes<Columns> block;
+    const std::size_t end = std::min(all.size(), b + kBlock - (b / kBlock) % 3);  // vary the width
+    for (std::size_t i = b; i < end; ++i)
+      for (int c = 0; c < Columns; ++c) block.col[c].push_back(all.col[c][i]);
+    for (std::size_t k = b; k < std::min(end, b + 2); ++k) {
+      check_block(block, senses[k], max_angles[k], st, what);
+      // At and around the answers: the filter's turn test decides right at max_angle there.
+      for (std::size_t i = 0; i < block.size() && i < 8; ++i) {
+        const double a = scalar_angle(block, i, senses[k], kTwoPi);
+        if (a == kNoAngle || !(a > 0.0)) continue;
+        for (double m : {a, std::nextafter(a, 0.0), std::nextafter(a, 10.0), a * (1.0 - 1e-9), a * (1.0 + 1e-9)})
+          check_block(block, senses[k], m, st, what);
+      }
+    }
+  }
+}
+
+void report_batch(const char* name, const BatchStats& st) {
+  std::printf("[ batch    ] %-30s lanes %8ld  scalar hits %7ld  filtered out %8ld  mismatches %ld\n", name,
+              st.lanes, st.hits, st.filtered, st.mismatches);
+}
+
+// Random inputs, and the same inputs nudged by a few ulps and by 1e-12..1e-7 of their size
+// (contacts right at feature boundaries and tangency, where the margins matter).
+Vec3 nudged(Rng& rng, Vec3 v, double size, double rel) {
+  return v + (rel * size) * rng.unit();
+}
+
+TEST(RotationBatch, PointTriangleEqualsScalarOnTheCampaignCases) {
+  Rng rng(0xba7c4ULL);
+  TestLanes<12> lanes, moved;
+  std::vector<double> senses, max_angles;
+  for (int i = 0; i < 60000; ++i) {
+    const PointTriangleInput in = random_point_triangle(rng);
+    lanes.push({in.p, in.n0, in.n1, in.n2});
+    const double size = scale_of({in.n0, in.n1, in.n2, in.p});
+    const double rel = rng.log_uniform(1e-16, 1e-7);
+    moved.push({nudged(rng, in.p, size, rel), in.n0, nudged(rng, in.n1, size, rel), in.n2});
+    senses.push_back(in.sense);
+    max_angles.push_back(in.max_angle);
+  }
+  BatchStats st;
+  check_blocks(lanes, senses, max_angles, st, "point-triangle");
+  check_blocks(moved, senses, max_angles, st, "point-triangle (nudged)");
+  report_batch("point-triangle campaign", st);
+  EXPECT_EQ(st.mismatches, 0);
+  // The comparison means something only if there are hits to drop and misses to filter.
+  EXPECT_GE(st.hits, st.lanes / 10);
+  EXPECT_GE(st.filtered, st.lanes / 4);
+}
+
+TEST(RotationBatch, EdgeEdgeEqualsScalarOnTheCampaignCases) {
+  Rng rng(0xba7ceeULL);
+  TestLanes<15> lanes, moved;
+  std::vector<double> senses, max_angles;
+  for (int i = 0; i < 60000; ++i) {
+    const EdgeEdgeInput in = random_edge_edge(rng);
+    lanes.push({in.m0, in.m1, in.n0, in.n1, in.bn});
+    const double size = scale_of({in.m0, in.m1, in.n0, in.n1});
+    const double rel = rng.log_uniform(1e-16, 1e-7);
+    moved.push({nudged(rng, in.m0, size, rel), in.m1, in.n0, nudged(rng, in.n1, size, rel), in.bn});
+    senses.push_back(in.sense);
+    max_angles.push_back(in.max_angle);
+  }
+  BatchStats st;
+  check_blocks(lanes, senses, max_angles, st, "edge-edge");
+  check_blocks(moved, senses, max_angles, st, "edge-edge (nudged)");
+  report_batch("edge-edge campaign", st);
+  EXPECT_EQ(st.mismatches, 0);
+  EXPECT_GE(st.hits, st.lanes / 10);
+  EXPECT_GE(st.filtered, st.lanes / 4);
+}
+
+// The hand-built degenerate cases (A = 0, tangency, n20z = 0, parallel and equal-distance lines,
+// contacts on edges, corners and segment ends, edges in one plane z = const, points on the axis,
+// contacts that exist now, max_angle cutting a contact off), at every scale and mirrored, each
+// in a block padded with inert lanes (zeros) and with random other cases.
+TEST(RotationBatch, EqualsScalarOnTheHandBuiltCases) {
+  Rng rng(0xba7c4bULL);
+  BatchStats st;
+  for (const TriangleCase& c : triangle_cases())
+    for (const Scaling& sc : kScalings)
+      for (const bool mirrored : {false, true}) {
+        const double f = sc.factor;
+        Vec3 p = f * c.p, n0 = f * c.n0, n1 = f * c.n1, n2 = f * c.n2;
+        double sense = c.sense;
+        if (mirrored) {
+          p = mirror(p);
+          n0 = mirror(n0);
+          std::swap(n1, n2);
+          n1 = mirror(n1);
+          n2 = mirror(n2);
+          sense = -sense;
+        }
+        TestLanes<12> block;
+        block.push({p, n0, n1, n2});
+        for (int k = 0; k < 5; ++k) block.push({{}, {}, {}, {}});  // inert
+        for (int k = 0; k < 10; ++k) {
+          const PointTriangleInput in = random_point_triangle(rng);
+          block.push({in.p, in.n0, in.n1, in.n2});
+        }
+        block.push({p, n0, n1, n2});  // the case again, in the tail
+        check_block(block, sense, c.max_angle, st, c.name);
+        check_block(block, sense, kTwoPi, st, c.name);
+      }
+  for (const EdgeCase& c : edge_cases())
+    for (const Scaling& sc : kScalings)
+      for (const bool mirrored : {false, true}) {
+        const double f = sc.factor;
+        Vec3 m0 = f * c.m0, m1 = f * c.m1, n0 = f * c.n0, n1 = f * c.n1, bn = c.bn;
+        double sense = c.sense;
+        if (mirrored) {
+          m0 = mirror(m0);
+          m1 = mirror(m1);
+          n0 = mirror(n0);
+          n1 = mirror(n1);
+          bn = mirror(bn);
+          sense = -sense;
+        }
+        TestLanes<15> block;
+        block.push({m0, m1, n0, n1, bn});
+        for (int k = 0; k < 5; ++k) block.push({{}, {}, {}, {}, {}});  // inert
+        for (int k = 0; k < 10; ++k) {
+          const EdgeEdgeInput in = random_edge_edge(rng);
+          block.push({in.m0, in.m1, in.n0, in.n1, in.bn});
+        }
+        block.push({m0, m1, n0, n1, bn});
+        check_block(block, sense, c.max_angle, st, c.name);
+        check_block(block, sense, kTwoPi, st, c.name);
+      }
+  report_batch("hand-built cases", st);
+  EXPECT_EQ(st.mismatches, 0);
+}
+
+// Padding lanes are inert: the filter drops them and they never hit, whatever the block.
+TEST(RotationBatch, ZeroLanesAreInert) {
+  TestLanes<12> pt;
+  TestLanes<15> ee;
+  for (int k = 0; k < 8; ++k) {
+    pt.push({{}, {}, {}, {}});
+    ee.push({{}, {}, {}, {}, {}});
+  }
+  double keep[8], angle[8];
+  for (const double sense : {1.0, -1.0})
+    for (const double max_angle : {1e-9, 1.0, kPi, kTwoPi}) {
+      run_batch(pt, 8, sense, max_angle, angle, keep);
+      for (int i = 0; i < 8; ++i) {
+        EXPECT_EQ(keep[i], 0.0);
+        EXPECT_EQ(angle[i], kNoAngle);
+      }
+      run_batch(ee, 8, sense, max_angle, angle, keep);
+      for (int i = 0; i < 8; ++i) {
+        EXPECT_EQ(keep[i], 0.0);
+        EXPECT_EQ(angle[i], kNoAngle);
+      }
+    }
 }
 
 }  // namespace
