@@ -56,6 +56,7 @@ struct RunArgs {
   int threads = 0;
   bool quiet = false;
   std::int64_t trace_grain = -1;
+  std::string kernels = "batched";
 };
 
 int cmd_run(const RunArgs& args) {
@@ -88,6 +89,7 @@ int cmd_run(const RunArgs& args) {
   }
   prepare_output_dir(out);
   options.threads = args.threads;
+  options.kernels = args.kernels == "reference" ? s3d::KernelVariant::reference : s3d::KernelVariant::batched;
   if (args.trace_grain >= 0) options.trace_grain = static_cast<std::uint64_t>(args.trace_grain);
   options.stop = &g_stop;
   const bool progress = !args.quiet && ::isatty(STDERR_FILENO);
@@ -367,6 +369,11 @@ int main(int argc, char** argv) {
   run->add_option("--threads", run_args.threads, "worker threads (default: all cores)")
       ->check(CLI::Range(1, 1024));
   run->add_flag("--quiet", run_args.quiet, "no progress line and no summary");
+  run->add_option("--kernels", run_args.kernels,
+                  "contact kernels: batched (default, fastest) or reference (scalar, one pair at a time); "
+                  "same pack either way")
+      ->check(CLI::IsMember({"batched", "reference"}))
+      ->capture_default_str();
   run->add_option("--trace-grain", run_args.trace_grain,
                   "print every move of grain N (by drop order, from 0) and each jammed or capped grain")
       ->check(CLI::NonNegativeNumber);

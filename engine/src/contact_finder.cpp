@@ -12,6 +12,11 @@ bool inside(Vec3 p, const Aabb& b) {
   return p.x >= b.lo.x && p.x <= b.hi.x && p.y >= b.lo.y && p.y <= b.hi.y && p.z >= b.lo.z && p.z <= b.hi.z;
 }
 
+Aabb intersection(const Aabb& a, const Aabb& b) {
+  return {{std::max(a.lo.x, b.lo.x), std::max(a.lo.y, b.lo.y), std::max(a.lo.z, b.lo.z)},
+          {std::min(a.hi.x, b.hi.x), std::min(a.hi.y, b.hi.y), std::min(a.hi.z, b.hi.z)}};
+}
+
 }  // namespace
 
 ContactFinder::ContactFinder(const SettledStore& store, const FiniteVolumeGrid& grid,
@@ -23,25 +28,31 @@ void ContactFinder::add(ContactSet& raw, Vec3 point, Vec3 normal, ContactKind ki
   raw.push_back({point, kern::normalized(normal), kind, other, normal_moves});
 }
 
-void ContactFinder::find(const FallingGrain& grain, ContactSet& out, TouchingPairs& pairs) {
-  out.clear();
-  pairs.clear();
-  using PairKind = TouchingPair::Kind;
-  raw_.clear();
+// Stage 1: the moving grain in world coordinates, its triangles' boxes (grown by the tolerance)
+// and their patch boxes, as in the settled store.
+void ContactFinder::prepare_moving(const FallingGrain& grain) {
   const Topology& topo = grain.topology();
-  const double size = grain.spec().prototype.sieve_diameter;
-  const double tol = kern::kContactRelTol * size;
-  const double tol2 = tol * tol;
   grain.world_vertices(world_);
-  Aabb bounds;
-  for (const Vec3& v : world_) bounds.grow(v);
-  const Aabb reach = bounds.expanded(tol);
+  bounds_ = Aabb{};
+  for (const Vec3& v : world_) bounds_.grow(v);
+  const std::uint32_t per = store_.triangles_per_patch();
+  tri_box_.resize(topo.triangles.size());
+  patch_box_.assign(store_.patches_per_grain(), Aabb{});
+  for (std::size_t t = 0; t < topo.triangles.size(); ++t) {
+    Aabb b;
+    for (std::uint32_t k : topo.triangles[t].v) b.grow(world_[k]);
+    tri_box_[t] = b.expanded(tol_);
+    patch_box_[t / per].grow(tri_box_[t]);
+  }
+}
 
-  // Floor and walls: vertices within the tolerance of the plane.
-  if (bounds.lo.y <= boundary_.floor_y() + tol) {
+// Stage 2: vertices on the floor and the side walls.
+void ContactFinder::find_planes(TouchingPairs& pairs) {
+  using PairKind = TouchingPair::Kind;
+  if (bounds_.lo.y <= boundary_.floor_y() + tol_) {
     for (std::uint32_t i = 0; i < world_.size(); ++i) {
       const Vec3 v = world_[i];
-      if (v.y > boundary_.floor_y() + tol) continue;
+      if (v.y > boundary_.floor_y() + tol_) continue;
       add(raw_, v, {0, 1, 0}, ContactKind::floor, 0, false);
       pairs.push_back({PairKind::vertex_plane, i, 0, {v.x, boundary_.floor_y(), v.z}, {}, {0, 1, 0}});
     }
@@ -52,125 +63,156 @@ void ContactFinder::find(const FallingGrain& grain, ContactSet& out, TouchingPai
       const double c = boundary_.wall_offset(k);
       for (std::uint32_t i = 0; i < world_.size(); ++i) {
         const Vec3 v = world_[i];
-        if (kern::dot(n, v) > c + tol) continue;
+        if (kern::dot(n, v) > c + tol_) continue;
         add(raw_, v, n, ContactKind::wall, std::uint32_t(k), false);
         pairs.push_back({PairKind::vertex_plane, i, 0, v - (kern::dot(n, v) - c) * n, {}, n});
       }
     }
   }
+}
 
-  // Settled grains near the moving one. The moving grain's triangles are grouped in patches
-  // (as in the store), so a settled triangle meets a few patch boxes, then their triangles.
+// Stage 3: one settled grain. Only the region where its box and the moving grain's (grown by the
+// tolerance) overlap can hold a touching pair, so only moving triangles whose box meets that
+// region are paired with its triangles. Before any exact distance, a pair is discarded when one
+// triangle lies entirely more than twice the tolerance off the other's plane (a plane's distance
+// is a lower bound on the distance to anything in it). What passes gets the exact tests in the
+// same order as an all-pairs loop would run them, so the contacts and their order are the same.
+void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& c, TouchingPairs& pairs) {
+  using PairKind = TouchingPair::Kind;
+  const Topology& topo = grain.topology();
+  const std::uint32_t g = c.id;
+  const Vec3 o = c.offset;
+  const Aabb reach = bounds_.expanded(tol_);
+  const Aabb region = intersection(store_.grain(g).bounds.translated(o), reach);
+  if (region.lo.x > region.hi.x || region.lo.y > region.hi.y || region.lo.z > region.hi.z) return;
   const std::uint32_t per = store_.triangles_per_patch();
   const std::uint32_t patches = store_.patches_per_grain();
-  tri_box_.resize(topo.triangles.size());
-  patch_box_.assign(patches, Aabb{});
-  for (std::size_t t = 0; t < topo.triangles.size(); ++t) {
-    Aabb b;
-    for (std::uint32_t k : topo.triangles[t].v) b.grow(world_[k]);
-    tri_box_[t] = b.expanded(tol);
-    patch_box_[t / per].grow(tri_box_[t]);
+  near_.clear();
+  for (std::uint32_t mp = 0; mp < patches; ++mp) {
+    if (!patch_box_[mp].overlaps(region)) continue;
+    for (std::uint32_t mt = mp * per; mt < (mp + 1) * per; ++mt)
+      if (tri_box_[mt].overlaps(region)) near_.push_back(mt);
   }
-  candidates_.clear();
-  if (log_) log_->push_back(reach);
-  grid_.query(reach, store_, candidates_);
-  for (const CandidateGrain& c : candidates_) {
-    const std::uint32_t g = c.id;
-    const Vec3 o = c.offset;
-    settled_.resize(store_.vertices_per_grain());
-    for (std::uint32_t i = 0; i < store_.vertices_per_grain(); ++i) settled_[i] = store_.vertex(g, i) + o;
-    for (std::uint32_t p = 0; p < patches; ++p) {
-      if (!store_.patch_bounds(g, p).translated(o).overlaps(reach)) continue;
-      for (std::uint32_t st = p * per; st < (p + 1) * per; ++st) {
-        const Triangle& tri = topo.triangles[st];
-        const Vec3 a = settled_[tri.v[0]], b = settled_[tri.v[1]], d = settled_[tri.v[2]];
-        Aabb sb;
-        sb.grow(a);
-        sb.grow(b);
-        sb.grow(d);
-        if (!sb.overlaps(reach)) continue;
-        const Aabb sbt = sb.expanded(tol);
-        for (std::uint32_t mp = 0; mp < patches; ++mp) {
-          if (!patch_box_[mp].overlaps(sb)) continue;
-          for (std::uint32_t mt = mp * per; mt < (mp + 1) * per; ++mt) {
-            if (!tri_box_[mt].overlaps(sb)) continue;
-            const Triangle& mtri = topo.triangles[mt];
-            const Vec3 ma = world_[mtri.v[0]], mb = world_[mtri.v[1]], mc = world_[mtri.v[2]];
-            for (int k = 0; k < 3; ++k) {
-              // The moving triangle's corners on the settled face, and the settled face's corners
-              // on the moving triangle. A vertex is met again from each of its triangles; the
-              // merge below keeps one.
-              const Vec3 v = world_[mtri.v[k]];
-              if (inside(v, sbt)) {
-                const kern::ClosestPoint q = kern::closest_point_triangle(v, a, b, d);
-                if (q.dist2 <= tol2) {
-                  add(raw_, 0.5 * (v + q.point), store_.normal(g, st), ContactKind::grain, g, false);
-                  pairs.push_back({PairKind::vertex_plane, mtri.v[k], 0, a, {}, store_.normal(g, st)});
-                }
-              }
-              const Vec3 w = settled_[tri.v[k]];
-              if (inside(w, tri_box_[mt])) {
-                const kern::ClosestPoint q = kern::closest_point_triangle(w, ma, mb, mc);
-                if (q.dist2 <= tol2) {
-                  add(raw_, 0.5 * (w + q.point), -1.0 * grain.normals()[mt], ContactKind::grain, g, true);
-                  pairs.push_back({PairKind::plane_vertex, mt, 0, w, {}, {}});
-                }
-              }
+  if (near_.empty()) return;
+  ++stats_.visited_grains;
+  const double tol2 = tol_ * tol_;
+  const double bound = 2.0 * tol_;
+  settled_.resize(store_.vertices_per_grain());
+  for (std::uint32_t i = 0; i < store_.vertices_per_grain(); ++i) settled_[i] = store_.vertex(g, i) + o;
+  for (std::uint32_t p = 0; p < patches; ++p) {
+    if (!store_.patch_bounds(g, p).translated(o).overlaps(region)) continue;
+    for (std::uint32_t st = p * per; st < (p + 1) * per; ++st) {
+      const Triangle& tri = topo.triangles[st];
+      const Vec3 a = settled_[tri.v[0]], b = settled_[tri.v[1]], d = settled_[tri.v[2]];
+      Aabb sb;
+      sb.grow(a);
+      sb.grow(b);
+      sb.grow(d);
+      if (!sb.overlaps(reach)) continue;
+      const Aabb sbt = sb.expanded(tol_);
+      const Vec3 sn = store_.normal(g, st);
+      for (const std::uint32_t mt : near_) {
+        if (!tri_box_[mt].overlaps(sb)) continue;
+        const Triangle& mtri = topo.triangles[mt];
+        const Vec3 ma = world_[mtri.v[0]], mb = world_[mtri.v[1]], mc = world_[mtri.v[2]];
+        ++stats_.bounded_pairs;
+        // The plane bound, both ways.
+        const double d0 = kern::dot(sn, ma - a), d1 = kern::dot(sn, mb - a), d2 = kern::dot(sn, mc - a);
+        if (std::min({d0, d1, d2}) > bound || std::max({d0, d1, d2}) < -bound) continue;
+        const Vec3 mn = grain.normals()[mt];
+        const double e0 = kern::dot(mn, a - ma), e1 = kern::dot(mn, b - ma), e2 = kern::dot(mn, d - ma);
+        if (std::min({e0, e1, e2}) > bound || std::max({e0, e1, e2}) < -bound) continue;
+        ++stats_.exact_pairs;
+        for (int k = 0; k < 3; ++k) {
+          // The moving triangle's corners on the settled face, and the settled face's corners
+          // on the moving triangle. A vertex is met again from each of its triangles; the merge
+          // keeps one.
+          const Vec3 v = world_[mtri.v[k]];
+          if (inside(v, sbt)) {
+            const kern::ClosestPoint q = kern::closest_point_triangle(v, a, b, d);
+            if (q.dist2 <= tol2) {
+              add(raw_, 0.5 * (v + q.point), sn, ContactKind::grain, g, false);
+              pairs.push_back({PairKind::vertex_plane, mtri.v[k], 0, a, {}, sn});
             }
-            for (int ke = 0; ke < 3; ++ke) {
-              const Edge& se = topo.edges[topo.triangle_edges[st][ke]];
-              const Vec3 s0 = settled_[se.v[0]], s1 = settled_[se.v[1]];
-              for (int km = 0; km < 3; ++km) {
-                const Edge& me = topo.edges[topo.triangle_edges[mt][km]];
-                const Vec3 m0 = world_[me.v[0]], m1 = world_[me.v[1]];
-                const kern::ClosestSegments cs = kern::closest_points_segments(m0, m1, s0, s1);
-                if (cs.dist2 > tol2) continue;
-                // Ends touching are vertex-face contacts, found above.
-                if (cs.s <= 0.0 || cs.s >= 1.0 || cs.t <= 0.0 || cs.t >= 1.0) continue;
-                // Normal across both edges, out of the settled solid (as the drop's post-selection).
-                const Vec3 outward = store_.normal(g, se.tri[0]) + store_.normal(g, se.tri[1]);
-                const Vec3 s10 = s1 - s0;
-                Vec3 n = kern::cross(m1 - m0, s10);
-                if (!(kern::norm(n) > kern::kParallelSine * kern::norm(m1 - m0) * kern::norm(s10)))
-                  n = outward - (kern::dot(outward, s10) / kern::norm2(s10)) * s10;
-                if (kern::dot(n, outward) < 0.0) n = -1.0 * n;
-                add(raw_, 0.5 * (cs.on_first + cs.on_second), n, ContactKind::grain, g, false);
-                pairs.push_back({PairKind::edge_edge, me.v[0], me.v[1], s0, s1, outward});
-              }
+          }
+          const Vec3 w = settled_[tri.v[k]];
+          if (inside(w, tri_box_[mt])) {
+            const kern::ClosestPoint q = kern::closest_point_triangle(w, ma, mb, mc);
+            if (q.dist2 <= tol2) {
+              add(raw_, 0.5 * (w + q.point), -1.0 * mn, ContactKind::grain, g, true);
+              pairs.push_back({PairKind::plane_vertex, mt, 0, w, {}, {}});
             }
+          }
+        }
+        for (int ke = 0; ke < 3; ++ke) {
+          const Edge& se = topo.edges[topo.triangle_edges[st][ke]];
+          const Vec3 s0 = settled_[se.v[0]], s1 = settled_[se.v[1]];
+          for (int km = 0; km < 3; ++km) {
+            const Edge& me = topo.edges[topo.triangle_edges[mt][km]];
+            const Vec3 m0 = world_[me.v[0]], m1 = world_[me.v[1]];
+            const kern::ClosestSegments cs = kern::closest_points_segments(m0, m1, s0, s1);
+            if (cs.dist2 > tol2) continue;
+            // Ends touching are vertex-face contacts, found above.
+            if (cs.s <= 0.0 || cs.s >= 1.0 || cs.t <= 0.0 || cs.t >= 1.0) continue;
+            // Normal across both edges, out of the settled solid (as the drop's post-selection).
+            const Vec3 outward = store_.normal(g, se.tri[0]) + store_.normal(g, se.tri[1]);
+            const Vec3 s10 = s1 - s0;
+            Vec3 n = kern::cross(m1 - m0, s10);
+            if (!(kern::norm(n) > kern::kParallelSine * kern::norm(m1 - m0) * kern::norm(s10)))
+              n = outward - (kern::dot(outward, s10) / kern::norm2(s10)) * s10;
+            if (kern::dot(n, outward) < 0.0) n = -1.0 * n;
+            add(raw_, 0.5 * (cs.on_first + cs.on_second), n, ContactKind::grain, g, false);
+            pairs.push_back({PairKind::edge_edge, me.v[0], me.v[1], s0, s1, outward});
           }
         }
       }
     }
   }
+}
 
-  // One contact per touching spot: raw contacts closer than the merge radius to a kept one (same
-  // obstacle) join it; the normal becomes the mean of the members' normals (at a vertex or an
-  // edge of the obstacle, between its faces' normals).
-  const double merge = kern::kContactMergeRel * size;
-  std::vector<Vec3> normal_sum;
-  std::vector<int> members;
+// Stage 4: one contact per touching spot. Raw contacts closer than the merge radius to a kept
+// one (same obstacle) join it; the normal becomes the mean of the members' normals (at a vertex
+// or an edge of the obstacle, between its faces' normals).
+void ContactFinder::merge(double size, ContactSet& out) {
+  const double radius = kern::kContactMergeRel * size;
+  normal_sum_.clear();
   for (const Contact& c : raw_) {
     bool merged = false;
     for (std::size_t k = 0; k < out.size(); ++k) {
       if (out[k].kind != c.kind || out[k].other != c.other) continue;
-      if (kern::norm2(out[k].point - c.point) > merge * merge) continue;
-      normal_sum[k] += c.normal;
+      if (kern::norm2(out[k].point - c.point) > radius * radius) continue;
+      normal_sum_[k] += c.normal;
       out[k].normal_moves = out[k].normal_moves && c.normal_moves;
-      ++members[k];
       merged = true;
       break;
     }
     if (!merged) {
       out.push_back(c);
-      normal_sum.push_back(c.normal);
-      members.push_back(1);
+      normal_sum_.push_back(c.normal);
     }
   }
   for (std::size_t k = 0; k < out.size(); ++k) {
-    const Vec3 n = kern::normalized(normal_sum[k]);
+    const Vec3 n = kern::normalized(normal_sum_[k]);
     if (kern::norm2(n) > 0.0) out[k].normal = n;
   }
+}
+
+void ContactFinder::find(const FallingGrain& grain, ContactSet& out, TouchingPairs& pairs) {
+  out.clear();
+  pairs.clear();
+  raw_.clear();
+  ++stats_.searches;
+  const double size = grain.spec().prototype.sieve_diameter;
+  tol_ = kern::kContactRelTol * size;
+  prepare_moving(grain);
+  find_planes(pairs);
+  const Aabb reach = bounds_.expanded(tol_);
+  candidates_.clear();
+  if (log_) log_->push_back(reach);
+  grid_.query(reach, store_, candidates_);
+  stats_.candidate_grains += candidates_.size();
+  for (const CandidateGrain& c : candidates_) find_grain(grain, c, pairs);
+  merge(size, out);
 }
 
 }  // namespace s3d

@@ -4,7 +4,10 @@
 //
 // The pathway asks this after every move instead of carrying contacts along as bookkeeping, so a
 // decision (stable? pivot? hinge?) always rests on the geometry as it is, the same way the pack
-// tests judge the result.
+// tests judge the result. So it must be cheap: it runs in stages (contact_finder.cpp), and of a
+// settled grain's triangles only those in the region where its box meets the moving grain's are
+// paired, each pair first through a plane-distance bound that discards most of them before any
+// exact closest-point computation.
 #pragma once
 
 #include <vector>
@@ -17,6 +20,13 @@
 
 namespace s3d {
 
+struct ContactSearchStats {
+  std::uint64_t searches = 0;
+  std::uint64_t candidate_grains = 0, visited_grains = 0;  // from the grid; with triangles in the overlap
+  std::uint64_t bounded_pairs = 0;  // triangle pairs whose boxes meet: the plane bound's input
+  std::uint64_t exact_pairs = 0;    // pairs that passed it: exact closest points computed
+};
+
 class ContactFinder {
  public:
   ContactFinder(const SettledStore& store, const FiniteVolumeGrid& grid, const Boundary& boundary);
@@ -28,19 +38,30 @@ class ContactFinder {
   // Records every grid query box into `log` (null: no recording).
   void log_queries(QueryLog* log) { log_ = log; }
 
+  const ContactSearchStats& stats() const { return stats_; }
+
  private:
   void add(ContactSet& raw, Vec3 point, Vec3 normal, ContactKind kind, std::uint32_t other,
            bool normal_moves) const;
+  void prepare_moving(const FallingGrain& grain);
+  void find_planes(TouchingPairs& pairs);
+  void find_grain(const FallingGrain& grain, const CandidateGrain& c, TouchingPairs& pairs);
+  void merge(double size, ContactSet& out);
 
   const SettledStore& store_;
   const FiniteVolumeGrid& grid_;
   QueryLog* log_ = nullptr;
   Boundary boundary_;
+  ContactSearchStats stats_;
+  double tol_ = 0.0;
   std::vector<Vec3> world_;
+  Aabb bounds_;
   std::vector<Aabb> tri_box_, patch_box_;
   std::vector<CandidateGrain> candidates_;
+  std::vector<std::uint32_t> near_;  // moving triangles in the overlap with the settled grain
   std::vector<Vec3> settled_;
   ContactSet raw_;
+  std::vector<Vec3> normal_sum_;
 };
 
 }  // namespace s3d

@@ -48,7 +48,8 @@ class Pathway {
  public:
   // trace_grain: stream index of a grain whose every move is printed to stderr (diagnostics).
   Pathway(const Scene& scene, const SettledStore& store, const FiniteVolumeGrid& grid,
-          VerticalDrop& drop, std::optional<std::uint64_t> trace_grain = std::nullopt);
+          VerticalDrop& drop, std::optional<std::uint64_t> trace_grain = std::nullopt,
+          KernelVariant kernels = KernelVariant::batched);
 
   PathwayResult run(FallingGrain& grain);
 
@@ -65,6 +66,7 @@ class Pathway {
 
   // Rotation machinery, set up only for scenes with "rotation" (null otherwise).
   const RotationSweep* sweep() const { return sweep_ ? &*sweep_ : nullptr; }
+  const ContactFinder* finder() const { return finder_ ? &*finder_ : nullptr; }
 
  private:
   struct Motion {

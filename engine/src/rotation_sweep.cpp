@@ -4,40 +4,30 @@
 #include <cmath>
 
 #include "angular_arc.h"
+#include "kernels/rotation_batch.h"
 #include "kernels/rotation_contact.h"
 #include "kernels/tolerances.h"
 
 namespace s3d {
 namespace {
 
-struct Extent {
-  double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
-  void grow(double v) {
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-  }
-  bool overlaps(const Extent& o, double tol) const { return lo <= o.hi + tol && o.lo <= hi + tol; }
-};
-
 double radius(Vec3 p) { return kern::radius_xy(p); }
 
 // Radial extent of a segment about the z axis: from its closest approach to the axis (in the xy
 // projection) to its farther end (ra, rb: the ends' radii).
-Extent radial_extent(Vec3 a, Vec3 b, double ra, double rb) {
-  Extent e;
+void radial_extent(Vec3 a, Vec3 b, double ra, double rb, double& lo, double& hi) {
   const double ax = a.x, ay = a.y, dx = b.x - a.x, dy = b.y - a.y;
   const double dd = dx * dx + dy * dy;
   const double t = dd > 0.0 ? std::clamp(-(ax * dx + ay * dy) / dd, 0.0, 1.0) : 0.0;
   const double cx = ax + t * dx, cy = ay + t * dy;
-  e.grow(std::sqrt(cx * cx + cy * cy));
-  e.grow(ra);
-  e.grow(rb);
-  return e;
+  const double closest = std::sqrt(cx * cx + cy * cy);
+  lo = std::min({closest, ra, rb});
+  hi = std::max({closest, ra, rb});
 }
 
 // Arcs of a triangle and a segment about the axis, from their corners' angles.
-AngularArc triangle_arc(const Triangle& t, const std::vector<Vec3>&, const std::vector<double>& rad,
-                        const std::vector<double>& phi, double near_axis) {
+AngularArc triangle_arc(const Triangle& t, const std::vector<double>& rad, const std::vector<double>& phi,
+                        double near_axis) {
   if (rad[t.v[0]] < near_axis || rad[t.v[1]] < near_axis || rad[t.v[2]] < near_axis) return {};
   const double p[3] = {phi[t.v[0]], phi[t.v[1]], phi[t.v[2]]};
   return arc_of(p, 3);  // corners spread over half a turn or more: full (may surround the axis)
@@ -52,232 +42,368 @@ AngularArc segment_arc(double phi0, double phi1, double closest, double near_axi
 // Angles are compared with this much slack (radians): the arcs only prune, the kernels decide.
 constexpr double kArcSlack = 1e-6;
 
+// Slack of the angle bound, relative to the distances from the pivot involved (dimensionless):
+// the edge-edge kernel accepts a meeting with the edges up to 1e3 x kParallelSine = 1e-7 of
+// their distance from the pivot apart; 1e-6 covers it tenfold.
+constexpr double kBoundSlackRel = 1e-6;
+
+double box_distance(const Aabb& a, const Aabb& b) {
+  const double dx = std::max({0.0, a.lo.x - b.hi.x, b.lo.x - a.hi.x});
+  const double dy = std::max({0.0, a.lo.y - b.hi.y, b.lo.y - a.hi.y});
+  const double dz = std::max({0.0, a.lo.z - b.hi.z, b.lo.z - a.hi.z});
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+double point_box_distance(Vec3 p, const Aabb& b) {
+  const Vec3 q{std::clamp(p.x, b.lo.x, b.hi.x), std::clamp(p.y, b.lo.y, b.hi.y), std::clamp(p.z, b.lo.z, b.hi.z)};
+  return kern::norm(p - q);
+}
+
 }  // namespace
 
 RotationSweep::RotationSweep(const SettledStore& store, const FiniteVolumeGrid& grid,
-                             const Boundary& boundary)
-    : store_(store), grid_(grid), boundary_(boundary) {
+                             const Boundary& boundary, KernelVariant kernels)
+    : store_(store), grid_(grid), boundary_(boundary), kernels_(kernels) {
   vertex_stamp_.assign(store.vertices_per_grain(), 0);
   edge_stamp_.assign(store.topology().edges.size(), 0);
   mvertex_stamp_.assign(store.vertices_per_grain(), 0);
   medge_stamp_.assign(store.topology().edges.size(), 0);
 }
 
-SweepResult RotationSweep::sweep(const FallingGrain& grain, const RotationAxis& axis, double max_angle,
-                                 const ContactSet& touching) {
-  ++stats_.sweeps;
-  const Topology& topo = grain.topology();
-  const double size = grain.spec().prototype.sieve_diameter;
-  const double tol = kern::kContactRelTol * size;
+// A fresh mark for the "already seen" stamps; all are cleared once every 2^32 uses.
+std::uint32_t RotationSweep::next_stamp() {
+  if (++stamp_ == 0) {
+    for (auto* v : {&vertex_stamp_, &edge_stamp_, &mvertex_stamp_, &medge_stamp_, &ready_})
+      std::fill(v->begin(), v->end(), 0);
+    stamp_ = 1;
+  }
+  return stamp_;
+}
 
-  // Frame of eq. 7/8: origin at the pivot, z along the axis, x towards the CG.
-  Frame f;
+// Stage 1: frame of eq. 7/8 (origin at the pivot, z along the axis, x towards the CG), the moving
+// grain in it, and its leading features.
+void RotationSweep::prepare_moving(const FallingGrain& grain, const RotationAxis& axis) {
+  const Topology& topo = grain.topology();
+  size_ = grain.spec().prototype.sieve_diameter;
+  tol_ = kern::kContactRelTol * size_;
+  // Features this close to the axis have no reliable angle: their arc counts as full.
+  near_axis_ = 1e-6 * size_;
+  cg_ = grain.cg();
+
+  Frame& f = frame_;
   f.origin = axis.origin;
   f.ez = axis.direction;
   Vec3 radial = grain.cg() - axis.origin;
   radial -= kern::dot(radial, f.ez) * f.ez;
-  if (!(kern::norm(radial) > 1e-12 * size)) {
+  if (!(kern::norm(radial) > 1e-12 * size_)) {
     radial = std::fabs(f.ez.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
     radial -= kern::dot(radial, f.ez) * f.ez;
   }
   f.ex = kern::normalized(radial);
   f.ey = kern::cross(f.ez, f.ex);
 
-  // Moving grain in the frame; faces that turn outwards somewhere lead.
   mv_.resize(grain.offsets().size());
   mrad_.resize(mv_.size());
   mphi_.resize(mv_.size());
-  Extent mz, mrho;
-  double reach = 0.0;
+  reach_ = 0.0;
   for (std::size_t i = 0; i < mv_.size(); ++i) {
     mv_[i] = f.to(grain.vertex(static_cast<std::uint32_t>(i)));
     mrad_[i] = radius(mv_[i]);
     mphi_[i] = std::atan2(mv_[i].y, mv_[i].x);
-    reach = std::max(reach, kern::norm(mv_[i]));
+    reach_ = std::max(reach_, kern::norm(mv_[i]));
   }
-  mn_.resize(topo.triangles.size());
   lead_tri_.clear();
   lead_vertex_.clear();
   lead_edge_.clear();
-  if (++stamp_ == 0) {
-    std::fill(vertex_stamp_.begin(), vertex_stamp_.end(), 0);
-    std::fill(edge_stamp_.begin(), edge_stamp_.end(), 0);
-    std::fill(mvertex_stamp_.begin(), mvertex_stamp_.end(), 0);
-    std::fill(medge_stamp_.begin(), medge_stamp_.end(), 0);
-    stamp_ = 1;
-  }
-  const std::uint32_t moving_stamp = stamp_;
-  // Features this close to the axis have no reliable angle: their arc counts as full.
-  const double near_axis = 1e-6 * size;
+  const std::uint32_t moving_stamp = next_stamp();
+  mz_ = Extent{};
+  mrho_ = Extent{};
+  lead_box_ = Aabb{};
+  lead_radius_ = 0.0;
   for (std::uint32_t t = 0; t < topo.triangles.size(); ++t) {
     const Vec3 n = f.dir(grain.normals()[t]);
-    mn_[t] = n;
     const Triangle& tri = topo.triangles[t];
     double lead = -std::numeric_limits<double>::infinity();
     for (std::uint32_t k : tri.v) lead = std::max(lead, -mv_[k].y * n.x + mv_[k].x * n.y);
-    if (!(lead > -tol)) continue;
+    if (!(lead > -tol_)) continue;
     lead_tri_.push_back({t, std::min({mv_[tri.v[0]].z, mv_[tri.v[1]].z, mv_[tri.v[2]].z}),
                          std::max({mv_[tri.v[0]].z, mv_[tri.v[1]].z, mv_[tri.v[2]].z}),
-                         triangle_arc(tri, mv_, mrad_, mphi_, near_axis)});
+                         triangle_arc(tri, mrad_, mphi_, near_axis_)});
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t v = tri.v[k];
       if (mvertex_stamp_[v] != moving_stamp) {
         mvertex_stamp_[v] = moving_stamp;
         lead_vertex_.push_back(v);
-        mz.grow(mv_[v].z);
-        mrho.grow(mrad_[v]);
+        mz_.grow(mv_[v].z);
+        mrho_.grow(mrad_[v]);
+        lead_box_.grow(grain.vertex(v));
+        lead_radius_ = std::max(lead_radius_, kern::norm(grain.offsets()[v]));
       }
       const std::uint32_t e = topo.triangle_edges[t][k];
       if (medge_stamp_[e] != moving_stamp) {
         medge_stamp_[e] = moving_stamp;
         const Edge& edge = topo.edges[e];
         const Vec3 a = mv_[edge.v[0]], b = mv_[edge.v[1]];
-        const Extent r = radial_extent(a, b, mrad_[edge.v[0]], mrad_[edge.v[1]]);
-        lead_edge_.push_back({edge.v[0], edge.v[1], std::min(a.z, b.z), std::max(a.z, b.z), r.lo, r.hi,
-                              segment_arc(mphi_[edge.v[0]], mphi_[edge.v[1]], r.lo, near_axis)});
+        double rlo, rhi;
+        radial_extent(a, b, mrad_[edge.v[0]], mrad_[edge.v[1]], rlo, rhi);
+        lead_edge_.push_back({edge.v[0], edge.v[1], std::min(a.z, b.z), std::max(a.z, b.z), rlo, rhi,
+                              segment_arc(mphi_[edge.v[0]], mphi_[edge.v[1]], rlo, near_axis_)});
       }
     }
   }
-  mrho.lo = 0.0;  // faces between leading vertices come closer to the axis than their corners
-  vertex_bins_.reset(mz.lo, mz.hi, lead_vertex_.size());
+  mrho_.lo = 0.0;  // faces between leading vertices come closer to the axis than their corners
+  vertex_index_.clear();
   for (std::uint32_t i = 0; i < lead_vertex_.size(); ++i) {
     const double z = mv_[lead_vertex_[i]].z;
-    vertex_bins_.add(i, z, z);
+    vertex_index_.add(i, z, z);
   }
-  tri_bins_.reset(mz.lo, mz.hi, lead_tri_.size());
-  for (std::uint32_t i = 0; i < lead_tri_.size(); ++i) tri_bins_.add(i, lead_tri_[i].zlo, lead_tri_[i].zhi);
-  edge_bins_.reset(mz.lo, mz.hi, lead_edge_.size());
-  for (std::uint32_t i = 0; i < lead_edge_.size(); ++i) edge_bins_.add(i, lead_edge_[i].zlo, lead_edge_[i].zhi);
+  vertex_index_.sort();
+  tri_index_.clear();
+  for (std::uint32_t i = 0; i < lead_tri_.size(); ++i) tri_index_.add(i, lead_tri_[i].zlo, lead_tri_[i].zhi);
+  tri_index_.sort();
+  edge_index_.clear();
+  for (std::uint32_t i = 0; i < lead_edge_.size(); ++i) edge_index_.add(i, lead_edge_[i].zlo, lead_edge_[i].zhi);
+  edge_index_.sort();
+  bound_slack_ = kBoundSlackRel * (reach_ + 2.0 * store_.largest_radius()) + tol_;
+}
 
-  SweepResult best;
-  best.angle = max_angle;
-  bool found = false;
-  auto take = [&](const kern::RotationHit& h, ContactKind kind, std::uint32_t other) {
-    if (h.angle < best.angle || (!found && h.angle <= best.angle)) {
-      best.angle = h.angle;
-      best.kind = kind;
-      best.other = other;
-      found = true;
-    }
-  };
+// Lower bound on the angle at which the leading features can meet anything inside `box`.
+double RotationSweep::bound_to(const Aabb& box) const {
+  if (!(mrho_.hi > 0.0)) return 0.0;
+  const double d = std::max(box_distance(box, lead_box_), point_box_distance(cg_, box) - lead_radius_);
+  return std::max(0.0, d - bound_slack_) / mrho_.hi;
+}
 
-  // Floor and side walls (planes n . x = c, in the frame n' . x' = c - n . origin).
-  auto planes = [&](Vec3 n, double c, ContactKind kind, std::uint32_t other) {
-    const Vec3 nf = f.dir(n);
-    const double cf = c - kern::dot(n, f.origin);
-    for (std::uint32_t v : lead_vertex_) take(kern::rotation_point_plane(mv_[v], nf, cf, 1.0, best.angle), kind, other);
-  };
-  planes({0, 1, 0}, boundary_.floor_y(), ContactKind::floor, 0);
-  if (boundary_.has_walls())
-    for (int k = 0; k < 4; ++k)
-      planes(boundary_.wall_normal(k), boundary_.wall_offset(k), ContactKind::wall, std::uint32_t(k));
-
-  // Settled grains within the sphere the grain sweeps.
-  const Aabb ball = Aabb{axis.origin, axis.origin}.expanded(reach + tol);
+// Stage 2: settled grains within the sphere the grain sweeps, with their bounds, in the order
+// they are visited.
+void RotationSweep::rank_candidates(const RotationAxis& axis, const ContactSet& touching) {
+  const Aabb ball = Aabb{axis.origin, axis.origin}.expanded(reach_ + tol_);
   candidates_.clear();
   grid_.query(ball, store_, candidates_);
   stats_.candidate_grains += candidates_.size();
-  std::stable_partition(candidates_.begin(), candidates_.end(), [&](const CandidateGrain& c) {
-    return std::any_of(touching.begin(), touching.end(),
-                       [&](const Contact& t) { return t.kind == ContactKind::grain && t.other == c.id; });
+  ranked_.clear();
+  for (const CandidateGrain& c : candidates_) {
+    const bool touches = std::any_of(touching.begin(), touching.end(), [&](const Contact& t) {
+      return t.kind == ContactKind::grain && t.other == c.id;
+    });
+    ranked_.push_back({bound_to(store_.grain(c.id).bounds.translated(c.offset)), touches, c});
+  }
+  // Ascending bound; among equals touching grains first, then id order (grid order).
+  std::stable_sort(ranked_.begin(), ranked_.end(), [](const Ranked& a, const Ranked& b) {
+    if (a.bound != b.bound) return a.bound < b.bound;
+    return a.touching > b.touching;
   });
+}
+
+// Floor and side walls (planes n . x = c, in the frame n' . x' = c - n . origin).
+void RotationSweep::sweep_planes(double& best, bool& found, SweepResult& result) const {
+  auto plane = [&](Vec3 n, double c, ContactKind kind, std::uint32_t other) {
+    const Vec3 nf = frame_.dir(n);
+    const double cf = c - kern::dot(n, frame_.origin);
+    for (std::uint32_t v : lead_vertex_) {
+      const kern::RotationHit h = kern::rotation_point_plane(mv_[v], nf, cf, 1.0, best);
+      if (h.angle < best || (!found && h.angle <= best)) {
+        best = h.angle;
+        found = true;
+        result.kind = kind;
+        result.other = other;
+      }
+    }
+  };
+  plane({0, 1, 0}, boundary_.floor_y(), ContactKind::floor, 0);
+  if (boundary_.has_walls())
+    for (int k = 0; k < 4; ++k)
+      plane(boundary_.wall_normal(k), boundary_.wall_offset(k), ContactKind::wall, std::uint32_t(k));
+}
+
+// Stage 4: the gathered pairs through the kernels; the first contact lowers `best`.
+void RotationSweep::flush(double& best, bool& found) {
+  auto lanes12 = [](LaneBlock<12>& b) {
+    const auto& c = b.column;
+    return kern::PointTriangleLanes{c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11]};
+  };
+  auto take = [&](double angle) {
+    if (angle <= best) {
+      best = angle;
+      found = true;
+    }
+  };
+  auto point_triangle = [&](LaneBlock<12>& block, double sense) {
+    if (block.empty()) return;
+    const std::size_t n = block.padded();
+    const kern::PointTriangleLanes lanes = lanes12(block);
+    if (kernels_ == KernelVariant::batched) {
+      const kern::BatchFirst first = kern::rotation_point_triangle_first(lanes, n, sense, best, block.keep);
+      for (std::size_t i = 0; i < n; ++i) stats_.exact_pairs += block.keep[i] != 0.0;
+      take(first.angle);
+    } else {
+      for (std::size_t i = 0; i < block.size; ++i) {
+        take(kern::rotation_point_triangle({lanes.px[i], lanes.py[i], lanes.pz[i]}, {lanes.ax[i], lanes.ay[i], lanes.az[i]},
+                                           {lanes.bx[i], lanes.by[i], lanes.bz[i]}, {lanes.cx[i], lanes.cy[i], lanes.cz[i]},
+                                           sense, best)
+                 .angle);
+      }
+      stats_.exact_pairs += block.size;
+    }
+    block.size = 0;
+  };
+  point_triangle(point_triangle_, 1.0);
+  point_triangle(triangle_point_, -1.0);
+  if (!edge_edge_.empty()) {
+    LaneBlock<15>& block = edge_edge_;
+    const std::size_t n = block.padded();
+    const auto& c = block.column;
+    const kern::EdgeEdgeLanes lanes{c[0], c[1], c[2],  c[3],  c[4],  c[5],  c[6], c[7],
+                                    c[8], c[9], c[10], c[11], c[12], c[13], c[14]};
+    if (kernels_ == KernelVariant::batched) {
+      const kern::BatchFirst first = kern::rotation_edge_edge_first(lanes, n, 1.0, best, block.keep);
+      for (std::size_t i = 0; i < n; ++i) stats_.exact_pairs += block.keep[i] != 0.0;
+      take(first.angle);
+    } else {
+      for (std::size_t i = 0; i < block.size; ++i) {
+        take(kern::rotation_edge_edge({lanes.m0x[i], lanes.m0y[i], lanes.m0z[i]}, {lanes.m1x[i], lanes.m1y[i], lanes.m1z[i]},
+                                      {lanes.n0x[i], lanes.n0y[i], lanes.n0z[i]}, {lanes.n1x[i], lanes.n1y[i], lanes.n1z[i]},
+                                      {lanes.bnx[i], lanes.bny[i], lanes.bnz[i]}, 1.0, best)
+                 .angle);
+      }
+      stats_.exact_pairs += block.size;
+    }
+    block.size = 0;
+  }
+}
+
+// Stage 3: one settled grain's feature pairs that can meet the leading features before `best`.
+void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& found) {
+  const Topology& topo = store_.topology();
+  const Frame& f = frame_;
+  const double tol = tol_;
+  const std::uint32_t g = c.id;
+  const Vec3 o = c.offset;
+  next_stamp();
+  const Aabb ball = Aabb{f.origin, f.origin}.expanded(reach_ + tol);
+  // Settled vertices are taken into the frame when first needed.
+  auto vertex = [&](std::uint32_t i) {
+    if (ready_[i] != stamp_) {
+      ready_[i] = stamp_;
+      sv_[i] = f.to(store_.vertex(g, i) + o);
+      srad_[i] = radius(sv_[i]);
+      sphi_[i] = std::atan2(sv_[i].y, sv_[i].x);
+    }
+  };
+  auto make_room = [&](auto& block) {
+    if (block.full()) flush(best, found);
+  };
   const std::uint32_t per = store_.triangles_per_patch();
+  for (std::uint32_t p = 0; p < store_.patches_per_grain(); ++p) {
+    // The grain sweeps a cylinder about the axis: axial range mz, radius up to mrho.hi. A patch
+    // can only be met if its bounding sphere reaches into that cylinder, and not before its bound.
+    ++stats_.patches_tested;
+    const Aabb pb = store_.patch_bounds(g, p).translated(o);
+    if (!pb.overlaps(ball)) continue;
+    const Vec3 centre = f.to(0.5 * (pb.lo + pb.hi));
+    const double r = 0.5 * kern::norm(pb.hi - pb.lo) + tol;
+    if (centre.z + r < mz_.lo || centre.z - r > mz_.hi || radius(centre) - r > mrho_.hi) continue;
+    if (bound_to(pb) > best) continue;
+    ++stats_.patches_visited;
+    for (std::uint32_t st = p * per; st < (p + 1) * per; ++st) {
+      const Triangle& tri = topo.triangles[st];
+      vertex(tri.v[0]);
+      vertex(tri.v[1]);
+      vertex(tri.v[2]);
+      const Vec3 a = sv_[tri.v[0]], b = sv_[tri.v[1]], d = sv_[tri.v[2]];
+      Extent tz;
+      tz.grow(a.z);
+      tz.grow(b.z);
+      tz.grow(d.z);
+      if (!tz.overlaps(mz_, tol)) continue;
+      // Can the turning grain move into this face anywhere? (v . n linear over the face.)
+      const Vec3 n = f.dir(store_.normal(g, st));
+      const double into = std::min({-a.y * n.x + a.x * n.y, -b.y * n.x + b.x * n.y, -d.y * n.x + d.x * n.y});
+      if (!(into < tol)) continue;
+      const double tri_rho = std::max({srad_[tri.v[0]], srad_[tri.v[1]], srad_[tri.v[2]]});
+      const AngularArc tri_arc = triangle_arc(tri, srad_, sphi_, near_axis_);
+      // Moving vertices against this face.
+      vertex_index_.visit(tz.lo - tol, tz.hi + tol, [&](std::uint32_t i) {
+        const std::uint32_t v = lead_vertex_[i];
+        if (mrad_[v] > tri_rho + tol) return;
+        if (mrad_[v] >= near_axis_ && arc_gap(point_arc(mphi_[v]), tri_arc) > best + kArcSlack) return;
+        make_room(point_triangle_);
+        point_triangle_.push(mv_[v], a, b, d);
+        ++stats_.point_triangle_pairs;
+      });
+      // Its vertices against the leading moving faces (the vertex turns the other way relative
+      // to them), and its edges against the leading moving edges.
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t sv = tri.v[k];
+        if (vertex_stamp_[sv] != stamp_) {
+          vertex_stamp_[sv] = stamp_;
+          const Vec3 q = sv_[sv];
+          if (q.z >= mz_.lo - tol && q.z <= mz_.hi + tol && srad_[sv] <= mrho_.hi + tol) {
+            const AngularArc q_arc = srad_[sv] < near_axis_ ? AngularArc{} : point_arc(sphi_[sv]);
+            tri_index_.visit(q.z - tol, q.z + tol, [&](std::uint32_t i) {
+              const LeadTriangle& lt = lead_tri_[i];
+              if (arc_gap(lt.arc, q_arc) > best + kArcSlack) return;
+              const Triangle& m = topo.triangles[lt.id];
+              make_room(triangle_point_);
+              triangle_point_.push(q, mv_[m.v[0]], mv_[m.v[1]], mv_[m.v[2]]);
+              ++stats_.triangle_point_pairs;
+            });
+          }
+        }
+        const std::uint32_t se = topo.triangle_edges[st][k];
+        if (edge_stamp_[se] != stamp_) {
+          edge_stamp_[se] = stamp_;
+          const Edge& e = topo.edges[se];
+          const Vec3 n0 = sv_[e.v[0]], n1 = sv_[e.v[1]];
+          Extent ez;
+          ez.grow(n0.z);
+          ez.grow(n1.z);
+          if (!ez.overlaps(mz_, tol)) continue;
+          Extent er;
+          radial_extent(n0, n1, srad_[e.v[0]], srad_[e.v[1]], er.lo, er.hi);
+          if (!er.overlaps(mrho_, tol)) continue;
+          const Vec3 bn = f.dir(store_.normal(g, e.tri[0]) + store_.normal(g, e.tri[1]));
+          const AngularArc e_arc = segment_arc(sphi_[e.v[0]], sphi_[e.v[1]], er.lo, near_axis_);
+          edge_index_.visit(ez.lo - tol, ez.hi + tol, [&](std::uint32_t i) {
+            const LeadEdge& me = lead_edge_[i];
+            if (me.rlo > er.hi + tol || er.lo > me.rhi + tol) return;
+            if (arc_gap(me.arc, e_arc) > best + kArcSlack) return;
+            make_room(edge_edge_);
+            edge_edge_.push(mv_[me.v0], mv_[me.v1], n0, n1, bn);
+            ++stats_.edge_edge_pairs;
+          });
+        }
+      }
+    }
+  }
+  flush(best, found);
+}
+
+SweepResult RotationSweep::sweep(const FallingGrain& grain, const RotationAxis& axis, double max_angle,
+                                 const ContactSet& touching) {
+  ++stats_.sweeps;
+  prepare_moving(grain, axis);
+
+  // The best angle so far; a hit exactly at max_angle counts.
+  double best = max_angle;
+  bool found = false;
+  SweepResult result;
+  sweep_planes(best, found, result);
+
+  rank_candidates(axis, touching);
   sv_.resize(store_.vertices_per_grain());
   srad_.resize(store_.vertices_per_grain());
   sphi_.resize(store_.vertices_per_grain());
   if (ready_.size() != store_.vertices_per_grain()) ready_.assign(store_.vertices_per_grain(), 0);
-  for (const CandidateGrain& c : candidates_) {
-    const std::uint32_t g = c.id;
-    const Vec3 o = c.offset;
-    ++stamp_;
-    // Settled vertices are taken into the frame when first needed.
-    auto vertex = [&](std::uint32_t i) {
-      if (ready_[i] != stamp_) {
-        ready_[i] = stamp_;
-        sv_[i] = f.to(store_.vertex(g, i) + o);
-        srad_[i] = radius(sv_[i]);
-        sphi_[i] = std::atan2(sv_[i].y, sv_[i].x);
-      }
-    };
-    for (std::uint32_t p = 0; p < store_.patches_per_grain(); ++p) {
-      // The grain sweeps a cylinder about the axis: axial range mz, radius up to mrho.hi. A patch
-      // can only be met if its bounding sphere reaches into that cylinder.
-      const Aabb pb = store_.patch_bounds(g, p).translated(o);
-      if (!pb.overlaps(ball)) continue;
-      const Vec3 centre = f.to(0.5 * (pb.lo + pb.hi));
-      const double r = 0.5 * kern::norm(pb.hi - pb.lo) + tol;
-      if (centre.z + r < mz.lo || centre.z - r > mz.hi || radius(centre) - r > mrho.hi) continue;
-      for (std::uint32_t st = p * per; st < (p + 1) * per; ++st) {
-        const Triangle& tri = topo.triangles[st];
-        vertex(tri.v[0]);
-        vertex(tri.v[1]);
-        vertex(tri.v[2]);
-        const Vec3 a = sv_[tri.v[0]], b = sv_[tri.v[1]], d = sv_[tri.v[2]];
-        Extent tz;
-        tz.grow(a.z);
-        tz.grow(b.z);
-        tz.grow(d.z);
-        if (!tz.overlaps(mz, tol)) continue;
-        // Can the turning grain move into this face anywhere? (v . n linear over the face.)
-        const Vec3 n = f.dir(store_.normal(g, st));
-        const double into = std::min({-a.y * n.x + a.x * n.y, -b.y * n.x + b.x * n.y, -d.y * n.x + d.x * n.y});
-        if (!(into < tol)) continue;
-        const double tri_rho = std::max({srad_[tri.v[0]], srad_[tri.v[1]], srad_[tri.v[2]]});
-        const AngularArc tri_arc = triangle_arc(tri, sv_, srad_, sphi_, near_axis);
-        // Moving vertices against this face.
-        vertex_bins_.visit(tz.lo - tol, tz.hi + tol, [&](std::uint32_t i) {
-          const std::uint32_t v = lead_vertex_[i];
-          const Vec3 pv = mv_[v];
-          if (pv.z < tz.lo - tol || pv.z > tz.hi + tol || mrad_[v] > tri_rho + tol) return;
-          if (mrad_[v] >= near_axis && arc_gap(point_arc(mphi_[v]), tri_arc) > best.angle + kArcSlack) return;
-          ++stats_.point_triangle_pairs;
-          take(kern::rotation_point_triangle(pv, a, b, d, 1.0, best.angle), ContactKind::grain, g);
-        });
-        // Its vertices against the leading moving faces (the vertex turns the other way
-        // relative to them), and its edges against the leading moving edges.
-        for (int k = 0; k < 3; ++k) {
-          const std::uint32_t sv = tri.v[k];
-          if (vertex_stamp_[sv] != stamp_) {
-            vertex_stamp_[sv] = stamp_;
-            const Vec3 q = sv_[sv];
-            if (q.z >= mz.lo - tol && q.z <= mz.hi + tol && srad_[sv] <= mrho.hi + tol) {
-              const AngularArc q_arc = srad_[sv] < near_axis ? AngularArc{} : point_arc(sphi_[sv]);
-              tri_bins_.visit(q.z - tol, q.z + tol, [&](std::uint32_t i) {
-                const LeadTriangle& lt = lead_tri_[i];
-                if (q.z < lt.zlo - tol || q.z > lt.zhi + tol) return;
-                if (arc_gap(lt.arc, q_arc) > best.angle + kArcSlack) return;
-                const Triangle& m = topo.triangles[lt.id];
-                const Vec3 ma = mv_[m.v[0]], mb = mv_[m.v[1]], mc = mv_[m.v[2]];
-                ++stats_.triangle_point_pairs;
-                take(kern::rotation_point_triangle(q, ma, mb, mc, -1.0, best.angle), ContactKind::grain, g);
-              });
-            }
-          }
-          const std::uint32_t se = topo.triangle_edges[st][k];
-          if (edge_stamp_[se] != stamp_) {
-            edge_stamp_[se] = stamp_;
-            const Edge& e = topo.edges[se];
-            const Vec3 n0 = sv_[e.v[0]], n1 = sv_[e.v[1]];
-            Extent ez;
-            ez.grow(n0.z);
-            ez.grow(n1.z);
-            if (!ez.overlaps(mz, tol)) continue;
-            const Extent er = radial_extent(n0, n1, srad_[e.v[0]], srad_[e.v[1]]);
-            if (!er.overlaps(mrho, tol)) continue;
-            const Vec3 bn = f.dir(store_.normal(g, e.tri[0]) + store_.normal(g, e.tri[1]));
-            const AngularArc e_arc = segment_arc(sphi_[e.v[0]], sphi_[e.v[1]], er.lo, near_axis);
-            edge_bins_.visit(ez.lo - tol, ez.hi + tol, [&](std::uint32_t i) {
-              const LeadEdge& me = lead_edge_[i];
-              if (me.zlo > ez.hi + tol || ez.lo > me.zhi + tol) return;
-              if (me.rlo > er.hi + tol || er.lo > me.rhi + tol) return;
-              if (arc_gap(me.arc, e_arc) > best.angle + kArcSlack) return;
-              ++stats_.edge_edge_pairs;
-              take(kern::rotation_edge_edge(mv_[me.v0], mv_[me.v1], n0, n1, bn, 1.0, best.angle),
-                   ContactKind::grain, g);
-            });
-          }
-        }
-      }
+  for (const Ranked& r : ranked_) {
+    if (r.bound > best) break;  // every later grain is farther still
+    ++stats_.visited_grains;
+    const double before = best;
+    const bool found_before = found;
+    gather_grain(r.grain, best, found);
+    if (best < before || found != found_before) {
+      result.kind = ContactKind::grain;
+      result.other = r.grain.id;
     }
   }
   if (log_) {
@@ -285,10 +411,10 @@ SweepResult RotationSweep::sweep(const FallingGrain& grain, const RotationAxis& 
     // (every point moves at most reach x angle), not everywhere in the query sphere.
     Aabb swept;
     for (std::size_t i = 0; i < mv_.size(); ++i) swept.grow(grain.vertex(static_cast<std::uint32_t>(i)));
-    log_->push_back(swept.expanded(reach * std::min(best.angle, 2.0) + tol));
+    log_->push_back(swept.expanded(reach_ * std::min(best, 2.0) + tol_));
   }
-  if (!found) best.angle = std::numeric_limits<double>::infinity();
-  return best;
+  result.angle = found ? best : std::numeric_limits<double>::infinity();
+  return result;
 }
 
 }  // namespace s3d

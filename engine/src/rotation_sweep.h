@@ -2,25 +2,44 @@
 // Appendix A.3-A.4): the smallest angle at which it meets a settled grain, the floor or a wall.
 //
 // The change of basis of eq. 7/8: the pivot goes to the origin and the axis to z, so the kernels
-// only ever rotate about z. Preselection (8.2), coarse to fine:
-//  1. grains from the finite-volume grid within the sphere the grain sweeps (its farthest point
-//     from the pivot), periodic images included;
-//  2. per grain, patches meeting that sphere, then triangles whose axial extent meets the
-//     grain's and that the turning grain can move into (velocity . normal < 0 somewhere on them:
-//     the field is linear, so checking the corners decides);
-//  3. moving faces that turn outwards somewhere (the others trail), their vertices and edges;
-//  4. kernels on pairs whose axial and radial extents overlap, each pruned by the best angle so far.
+// only ever rotate about z. A sweep runs in stages, as the vertical drop does:
+//  1. prepare the moving grain once: its vertices in the frame, the faces that turn outwards
+//     somewhere (the others trail, section 10), their vertices and edges with axial, radial and
+//     angular extents, indexed along the axis (axial_index.h);
+//  2. candidate grains from the finite-volume grid within the sphere the grain sweeps (periodic
+//     images included), each with a lower bound on the angle at which the grain can reach it
+//     (below), visited in ascending order of that bound; the visit stops once the bound passes
+//     the best angle found, which is what the paper's disc-like swept volume (8.2) buys;
+//  3. per grain, patches that meet the swept cylinder and whose own bound is below the best angle,
+//     then triangles the turning grain can move into (velocity . normal < 0 somewhere on them: the
+//     field is linear, so the corners decide); their feature pairs with overlapping axial, radial
+//     and angular extents are gathered into fixed-width blocks (lane_block.h);
+//  4. each block is evaluated by the batched kernels (kernels/rotation_batch.h) or, with
+//     KernelVariant::reference, pair by pair by the scalar kernels; the first contact is the
+//     smallest angle.
+//
+// The bound: every point of the leading features lies in their bounding box and sphere and is at
+// most rho_max from the axis, so a turn by theta moves it by at most rho_max * theta (the chord is
+// shorter than the arc). A box at distance d from both cannot be met before
+// theta = (d - slack) / rho_max; the slack covers how far apart the kernels let features be at a
+// contact (1e-7 of their distance from the pivot for edges).
+//
+// The result is the minimum over pairs of what the kernels return, and every pruning step only
+// drops pairs that cannot come below the best angle found so far, so neither the visiting order
+// nor the kernel variant changes the angle (the packs are byte-identical).
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
 #include "angular_arc.h"
-#include "axial_bins.h"
+#include "axial_index.h"
 #include "boundary.h"
 #include "contact.h"
 #include "falling_grain.h"
 #include "finite_volume_grid.h"
+#include "lane_block.h"
+#include "settle3d/simulation.h"
 #include "settled_store.h"
 
 namespace s3d {
@@ -37,17 +56,22 @@ struct SweepResult {
 };
 
 struct SweepStats {
-  std::uint64_t sweeps = 0, candidate_grains = 0;
+  std::uint64_t sweeps = 0;
+  std::uint64_t candidate_grains = 0, visited_grains = 0;  // from the grid; not pruned by the bound
+  std::uint64_t patches_tested = 0, patches_visited = 0;
+  // Feature pairs handed to the kernels, and of those the ones the batched filter passed on to
+  // the exact evaluation (reference variant: all of them).
   std::uint64_t point_triangle_pairs = 0, triangle_point_pairs = 0, edge_edge_pairs = 0;
+  std::uint64_t exact_pairs = 0;
 };
 
 class RotationSweep {
  public:
-  RotationSweep(const SettledStore& store, const FiniteVolumeGrid& grid, const Boundary& boundary);
+  RotationSweep(const SettledStore& store, const FiniteVolumeGrid& grid, const Boundary& boundary,
+                KernelVariant kernels = KernelVariant::batched);
 
   // First contact when turning the grain about `axis` by up to max_angle. Grains in `touching`
-  // (the grain's current contacts) are visited first: the next contact is usually with one of
-  // them, and a close first hit prunes the rest (the result does not depend on the order).
+  // (the grain's current contacts) are visited first among grains of equal bound.
   SweepResult sweep(const FallingGrain& grain, const RotationAxis& axis, double max_angle,
                     const ContactSet& touching);
 
@@ -65,14 +89,37 @@ class RotationSweep {
     }
     Vec3 dir(Vec3 v) const { return {kern::dot(ex, v), kern::dot(ey, v), kern::dot(ez, v)}; }
   };
+  struct Extent {
+    double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+    void grow(double v) {
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+    bool overlaps(const Extent& o, double tol) const { return lo <= o.hi + tol && o.lo <= hi + tol; }
+  };
+  struct Ranked {
+    double bound;  // lower bound on the angle at which the grain can be met
+    bool touching;
+    CandidateGrain grain;
+  };
+
+  void prepare_moving(const FallingGrain& grain, const RotationAxis& axis);
+  void rank_candidates(const RotationAxis& axis, const ContactSet& touching);
+  std::uint32_t next_stamp();
+  double bound_to(const Aabb& box) const;
+  void sweep_planes(double& best, bool& found, SweepResult& result) const;
+  void gather_grain(const CandidateGrain& c, double& best, bool& found);
+  void flush(double& best, bool& found);
 
   const SettledStore& store_;
   const FiniteVolumeGrid& grid_;
   QueryLog* log_ = nullptr;
   Boundary boundary_;
+  KernelVariant kernels_;
   SweepStats stats_;
 
-  // Moving grain in the frame; leading features with their axial (z) and radial extents.
+  // Stage 1: the moving grain in the frame; leading features with their axial (z), radial and
+  // angular extents.
   struct LeadTriangle {
     std::uint32_t id;
     double zlo, zhi;
@@ -83,21 +130,38 @@ class RotationSweep {
     double zlo, zhi, rlo, rhi;
     AngularArc arc;
   };
+  Frame frame_;
+  double size_ = 0.0, tol_ = 0.0, near_axis_ = 0.0;
   std::vector<Vec3> mv_;      // all vertices
   std::vector<double> mrad_;  // their distance from the axis
   std::vector<double> mphi_;  // and angle about it
   std::vector<LeadTriangle> lead_tri_;  // faces that turn outwards somewhere
   std::vector<std::uint32_t> lead_vertex_;
   std::vector<LeadEdge> lead_edge_;
-  std::vector<Vec3> mn_;  // face normals in the frame
-  AxialBins vertex_bins_, tri_bins_, edge_bins_;  // indices into the lead_* lists
-  // Settled grain being visited, in the frame.
+  AxialIndex vertex_index_, tri_index_, edge_index_;  // indices into the lead_* lists
+  Extent mz_, mrho_;           // axial and radial extent of the leading vertices
+  Aabb lead_box_;              // their world bounding box
+  Vec3 cg_{};
+  double lead_radius_ = 0.0;   // their largest distance from the CG
+  double bound_slack_ = 0.0;   // mm
+  double reach_ = 0.0;         // largest distance of a vertex from the pivot
+
+  // Stage 2.
+  std::vector<CandidateGrain> candidates_;
+  std::vector<Ranked> ranked_;
+
+  // Stage 3: the settled grain being visited, in the frame.
   std::vector<Vec3> sv_;
   std::vector<double> srad_, sphi_;
   std::vector<std::uint32_t> ready_;  // stamp: vertex already in the frame
   std::vector<std::uint32_t> vertex_stamp_, edge_stamp_, mvertex_stamp_, medge_stamp_;
   std::uint32_t stamp_ = 0;
-  std::vector<CandidateGrain> candidates_;
+
+  // Stage 4: gathered pairs. Moving point vs settled triangle (sense +1), settled point vs
+  // moving triangle (sense -1), moving edge vs settled edge with the settled outward direction.
+  LaneBlock<12> point_triangle_, triangle_point_;
+  LaneBlock<15> edge_edge_;
+  double lane_angle_[LaneBlock<15>::kCapacity];
 };
 
 }  // namespace s3d

@@ -92,14 +92,14 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
     Pathway pathway;
     QueryLog log;
     Worker(const Scene& s, const SettledStore& st, const FiniteVolumeGrid& g, const RayIndex* r,
-           double floor_y, std::optional<std::uint64_t> trace)
-        : drop(st, g, r, floor_y), pathway(s, st, g, drop, trace) {
+           double floor_y, std::optional<std::uint64_t> trace, KernelVariant kernels)
+        : drop(st, g, r, floor_y, kernels), pathway(s, st, g, drop, trace, kernels) {
       pathway.log_queries(&log);
     }
   };
   auto make_worker = [&] {
     return std::make_unique<Worker>(scene, store, grid, options.use_ray_bound ? &rays : nullptr, origin.y,
-                                    options.trace_grain);
+                                    options.trace_grain, options.kernels);
   };
   tbb::enumerable_thread_specific<std::unique_ptr<Worker>> workers(make_worker);
 
@@ -297,6 +297,13 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
       const SweepStats& ss = sweep->stats();
       stats.sweeps += ss.sweeps;
       stats.sweep_pairs += ss.point_triangle_pairs + ss.triangle_point_pairs + ss.edge_edge_pairs;
+      stats.sweep_exact_pairs += ss.exact_pairs;
+    }
+    if (const ContactFinder* finder = w->pathway.finder()) {
+      const ContactSearchStats& cs = finder->stats();
+      stats.contact_searches += cs.searches;
+      stats.contact_pairs += cs.bounded_pairs;
+      stats.contact_exact_pairs += cs.exact_pairs;
     }
   }
   stats.grains_generated = processed;

@@ -13,8 +13,8 @@ using kern::kFacingNormalY;
 using kern::kNoShift;
 
 VerticalDrop::VerticalDrop(const SettledStore& store, const FiniteVolumeGrid& grid,
-                           const RayIndex* rays, double floor_y)
-    : store_(store), grid_(grid), rays_(rays), floor_y_(floor_y) {
+                           const RayIndex* rays, double floor_y, KernelVariant kernels)
+    : store_(store), grid_(grid), rays_(rays), floor_y_(floor_y), kernels_(kernels) {
   vertex_stamp_.assign(store.vertices_per_grain(), 0);
   edge_stamp_.assign(store.topology().edges.size(), 0);
 }
@@ -163,6 +163,18 @@ bool VerticalDrop::edges_approach(Vec3 m10, Vec3 n10, Vec3 outward) {
   return d.y > kern::kApproachSine * kern::norm(d);
 }
 
+// One point against n triangles into out_: the batched kernel, or the scalar reference per pair.
+void VerticalDrop::point_triangle(Vec3 p, const kern::TriangleSoA& tri, std::size_t n) {
+  if (kernels_ == KernelVariant::batched) {
+    kern::vertical_point_triangle_batch(p, tri, n, out_.data());
+    return;
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    out_[i] = kern::vertical_point_triangle(p, {tri.x0[i], tri.y0[i], tri.z0[i]}, {tri.x1[i], tri.y1[i], tri.z1[i]},
+                                            {tri.x2[i], tri.y2[i], tri.z2[i]})
+                  .shift;
+}
+
 void VerticalDrop::evaluate(double cap, double& best, std::uint32_t id, DropResult& result) {
   auto take = [&](double h) {
     if (h != kNoShift && h <= cap && (h > best || (h == best && !result.floor && id < result.grain))) {
@@ -181,7 +193,7 @@ void VerticalDrop::evaluate(double cap, double& best, std::uint32_t id, DropResu
                                 st_[6].data(), st_[7].data(), st_[8].data()};
     out_.resize(nt);
     for (const Vec3& v : fall_vertices_) {
-      kern::vertical_point_triangle_batch(v, tri, nt, out_.data());
+      point_triangle(v, tri, nt);
       for (std::size_t i = 0; i < nt; ++i) take(out_[i]);
     }
     stats_.point_triangle_pairs += nt * fall_vertices_.size();
@@ -195,7 +207,7 @@ void VerticalDrop::evaluate(double cap, double& best, std::uint32_t id, DropResu
                                 ft_[6].data(), ft_[7].data(), ft_[8].data()};
     out_.resize(nf);
     for (std::size_t j = 0; j < sv_[0].size(); ++j) {
-      kern::vertical_point_triangle_batch({sv_[0][j], sv_[1][j], sv_[2][j]}, tri, nf, out_.data());
+      point_triangle({sv_[0][j], sv_[1][j], sv_[2][j]}, tri, nf);
       for (std::size_t i = 0; i < nf; ++i)
         if (out_[i] != kNoShift) take(-out_[i]);
     }
@@ -208,7 +220,12 @@ void VerticalDrop::evaluate(double cap, double& best, std::uint32_t id, DropResu
                                se_[3].data(), se_[4].data(), se_[5].data()};
     out_.resize(ne);
     for (const auto& [m0, m1] : fall_edges_) {
-      kern::vertical_edge_edge_batch(m0, m1, seg, ne, out_.data());
+      if (kernels_ == KernelVariant::batched) {
+        kern::vertical_edge_edge_batch(m0, m1, seg, ne, out_.data());
+      } else {
+        for (std::size_t i = 0; i < ne; ++i)
+          out_[i] = kern::vertical_edge_edge(m0, m1, {seg.x0[i], seg.y0[i], seg.z0[i]}, {seg.x1[i], seg.y1[i], seg.z1[i]}).shift;
+      }
       for (std::size_t i = 0; i < ne; ++i) {
         if (out_[i] == kNoShift || !(out_[i] <= cap && out_[i] >= best)) continue;
         const Vec3 n10{se_[3][i] - se_[0][i], se_[4][i] - se_[1][i], se_[5][i] - se_[2][i]};

@@ -23,8 +23,10 @@
 #include <vector>
 
 #include "falling_grain.h"
+#include "kernels/vertical_point_triangle.h"
 #include "finite_volume_grid.h"
 #include "ray_index.h"
+#include "settle3d/simulation.h"
 #include "settled_store.h"
 
 namespace s3d {
@@ -45,7 +47,7 @@ struct DropStats {
 class VerticalDrop {
  public:
   VerticalDrop(const SettledStore& store, const FiniteVolumeGrid& grid, const RayIndex* rays,
-               double floor_y);
+               double floor_y, KernelVariant kernels = KernelVariant::batched);
 
   // Drops the grain from its current height (from above everything when not yet placed).
   DropResult drop(const FallingGrain& grain);
@@ -60,6 +62,7 @@ class VerticalDrop {
   double ray_bound(const FallingGrain& grain, double cap);
   void gather(const CandidateGrain& c, double best);
   void evaluate(double cap, double& best, std::uint32_t id, DropResult& result);
+  void point_triangle(Vec3 p, const kern::TriangleSoA& tri, std::size_t n);
   static bool edges_approach(Vec3 m10, Vec3 n10, Vec3 outward);
 
   const SettledStore& store_;
@@ -67,6 +70,7 @@ class VerticalDrop {
   QueryLog* log_ = nullptr;
   const RayIndex* rays_;
   double floor_y_;
+  KernelVariant kernels_;
   DropStats stats_;
 
   // Falling grain features facing down, in the drop frame (world x and z, y relative to CG).

@@ -1,9 +1,11 @@
-// Same scene and seed give the same pack, byte for byte, whatever the thread count; and the same
-// report figures (timings and the thread count aside).
+// Same scene and seed give the same pack, byte for byte, whatever the thread count and the kernel
+// variant; and the same report figures (timings, the thread count and work counters aside).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "tests/cli/cli_runner.h"
 
@@ -20,6 +22,7 @@ std::string report_figures(const std::string& json) {
         line.find("\"threads\"") != std::string::npos ||
         // Work counters: parallel runs settle some grains twice (speculation), same pack.
         line.find("_pairs\"") != std::string::npos || line.find("\"sweeps\"") != std::string::npos ||
+        line.find("\"contact_searches\"") != std::string::npos ||
         line.find("\"resettled\"") != std::string::npos)
       continue;
     out += line + "\n";
@@ -27,29 +30,41 @@ std::string report_figures(const std::string& json) {
   return out;
 }
 
-void expect_same_pack_with_1_and_2_threads(const std::string& scene_name, const std::string& extra,
-                                           const std::string& scene_text = "") {
+// Runs the scene with each set of options and expects the same pack.obj, pack.poly and report
+// figures from all of them.
+void expect_same_pack(const std::string& scene_name, const std::string& extra,
+                      const std::vector<std::string>& variants, const std::string& scene_text = "") {
   ScratchDir dir("determinism_" + scene_name);
   std::string scene = std::string(SETTLE3D_SCENES) + "/" + scene_name;
   if (!scene_text.empty()) {
     scene = (dir / scene_name).string();
     write_text(scene, scene_text);
   }
-  std::string files[2][3];
-  for (int threads = 1; threads <= 2; ++threads) {
-    const auto out = dir / (std::string("t") + std::to_string(threads));
-    const CommandResult r = run_settle3d("run '" + scene + "' -o '" + out.string() + "' --quiet --threads " +
-                                             std::to_string(threads) + " " + extra,
-                                         dir.path());
+  std::vector<std::array<std::string, 3>> files;
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    std::string name = "variant_";  // (not "v" + to_string: GCC 12 warns about it falsely)
+    name += std::to_string(v);
+    const auto out = dir / name;
+    const CommandResult r =
+        run_settle3d("run '" + scene + "' -o '" + out.string() + "' --quiet " + variants[v] + " " + extra, dir.path());
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    files[threads - 1][0] = read_text(out / "pack.obj");
-    files[threads - 1][1] = report_figures(read_text(out / "report.json"));
-    files[threads - 1][2] = read_text(out / "pack.poly");
+    files.push_back({read_text(out / "pack.obj"), report_figures(read_text(out / "report.json")),
+                     read_text(out / "pack.poly")});
   }
   ASSERT_GT(files[0][0].size(), 1000u);
-  EXPECT_TRUE(files[0][0] == files[1][0]) << "pack.obj differs between 1 and 2 threads";
-  EXPECT_EQ(files[0][1], files[1][1]);
-  EXPECT_TRUE(files[0][2] == files[1][2]) << "pack.poly differs between 1 and 2 threads";
+  for (std::size_t v = 1; v < variants.size(); ++v) {
+    EXPECT_TRUE(files[0][0] == files[v][0]) << "pack.obj differs between '" << variants[0] << "' and '" << variants[v] << "'";
+    EXPECT_EQ(files[0][1], files[v][1]) << variants[v];
+    EXPECT_TRUE(files[0][2] == files[v][2]) << "pack.poly differs between '" << variants[0] << "' and '" << variants[v] << "'";
+  }
+}
+
+// One and two worker threads, and the scalar reference kernels beside the batched ones.
+const std::vector<std::string> kVariants = {"--threads 1", "--threads 2", "--threads 2 --kernels reference"};
+
+void expect_same_pack_with_1_and_2_threads(const std::string& scene_name, const std::string& extra,
+                                           const std::string& scene_text = "") {
+  expect_same_pack(scene_name, extra, kVariants, scene_text);
 }
 
 TEST(Determinism, TranslationPackIdenticalWithOneAndTwoThreads) {

@@ -39,6 +39,11 @@ struct RunStats {
   std::uint64_t sweeps = 0;       // rotation sweeps (a blocked motion costs one too)
   std::uint64_t sweep_pairs = 0;  // rotation point-triangle (both ways) and edge-edge pairs
   std::uint64_t resettled = 0;    // grains settled twice in speculative parallel batches
+  // Finer work counters for benchmarks (not kept in pack.s3d: a resumed run counts from zero).
+  std::uint64_t contact_searches = 0;     // contact finder calls
+  std::uint64_t contact_pairs = 0;        // triangle pairs given to its plane bound
+  std::uint64_t contact_exact_pairs = 0;  // of those, the ones that needed exact closest points
+  std::uint64_t sweep_exact_pairs = 0;    // rotation pairs the batched filter passed to the exact kernel
   std::string stop_reason;             // "full", "max_grains" or "interrupted"
   double elapsed_s = 0.0;
   int threads = 1;

@@ -18,11 +18,17 @@ struct Progress {
   double elapsed_s = 0.0;
 };
 
+// Which form of the contact kernels a run uses (docs/performance.md): the batched kernels over
+// fixed-width blocks of feature pairs (the default, fastest), or the scalar reference kernels one
+// pair at a time. Every variant gives the same pack, byte for byte; they differ only in speed.
+enum class KernelVariant { batched, reference };
+
 struct RunOptions {
   std::optional<std::uint64_t> seed;        // overrides [run] seed
   std::optional<std::uint64_t> max_grains;  // overrides [run] max_grains
   int threads = 0;                          // 0: all cores
   bool use_ray_bound = true;                // Embree preselection (off only for benchmarks)
+  KernelVariant kernels = KernelVariant::batched;
   // Diagnostics: print every move of the grain with this stream index to stderr, and a line for
   // each grain that is jammed or stopped by the step cap.
   std::optional<std::uint64_t> trace_grain;
