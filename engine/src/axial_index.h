@@ -1,75 +1,166 @@
-// Items sorted by an interval along one axis, so that a query finds the items whose interval
-// meets the query interval with two binary searches and a short scan. The rotation sweep indexes
-// the moving grain's leading features along the rotation axis: a settled feature can only meet
-// moving features that share its axial range (every point keeps its axial coordinate while it
-// turns).
+// The moving grain's leading features (vertices, triangles or edges) indexed for the rotation
+// sweep's pair search: each with its extent along the rotation axis (z), its radial extent about
+// the axis and its angular arc. A settled feature meets a moving one only if their axial ranges
+// meet (every point keeps z while it turns), their radial ranges meet (and keeps its radius), and
+// the moving arc, turned by at most the best angle so far, reaches the settled arc.
 //
-// Sorted by the interval's low end; an item meets [a, b] only if lo <= b and hi >= a, and since
-// no interval is longer than the longest one, lo >= a - longest. The scan covers exactly the
-// items with lo in [a - longest, b]: no bins, no duplicates to skip.
+// Layout: structure-of-arrays, bucketed by the low end of the axial range (a counting sort into
+// about two items per bucket, built in linear time every sweep). A query scans the buckets that
+// can hold a low end in [a - longest, b] (an item meeting [a, b] has lo <= b and lo >= a - its
+// length) and tests all three extents of each item in one branch-free pass, then hands the
+// survivors to the caller in bucket order (deterministic). The tests only prune: the kernels
+// decide, and an item passed on that cannot meet just costs a kernel lane.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <numbers>
 #include <vector>
 
+#include "angular_arc.h"
+
 namespace s3d {
+
+// A settled feature's extents, for a query.
+struct FeatureExtent {
+  double zlo, zhi;    // axial
+  double rlo, rhi;    // radial
+  AngularArc arc;     // angular (full: no pruning by angle)
+};
 
 class AxialIndex {
  public:
   void clear() {
     lo_.clear();
     hi_.clear();
+    rlo_.clear();
+    rhi_.clear();
+    alo_.clear();
+    aspan_.clear();
     item_.clear();
-    longest_ = 0.0;
-    reach_ = 0.0;
   }
-  void add(std::uint32_t item, double lo, double hi) {
-    lo_.push_back(lo);
-    hi_.push_back(hi);
+  void add(std::uint32_t item, double zlo, double zhi, double rlo, double rhi, const AngularArc& arc) {
+    lo_.push_back(zlo);
+    hi_.push_back(zhi);
+    rlo_.push_back(rlo);
+    rhi_.push_back(rhi);
+    // Full arcs get an infinite span: the angular test then always passes.
+    alo_.push_back(arc.full ? 0.0 : wrapped(arc.lo));
+    aspan_.push_back(arc.full ? std::numeric_limits<double>::infinity() : arc.span);
     item_.push_back(item);
-    longest_ = std::max(longest_, hi - lo);
   }
-  // Call once after the last add(). Ties in lo are ordered by item (items are unique), so the
-  // visiting order is the same in every run.
-  void sort() {
-    entries_.resize(lo_.size());
-    for (std::size_t i = 0; i < lo_.size(); ++i) entries_[i] = {lo_[i], hi_[i], item_[i]};
-    std::sort(entries_.begin(), entries_.end(),
-              [](const Entry& a, const Entry& b) { return a.lo < b.lo || (a.lo == b.lo && a.item < b.item); });
-    for (std::size_t i = 0; i < entries_.size(); ++i) {
-      lo_[i] = entries_[i].lo;
-      hi_[i] = entries_[i].hi;
-      item_[i] = entries_[i].item;
-    }
-    // An item with hi >= a has lo >= a - (hi - lo); the rounding of a - longest can exceed that
-    // by an ulp of the coordinates, so the search starts a little lower (hi >= a decides).
-    double largest = 0.0;
-    for (double v : lo_) largest = std::max(largest, std::fabs(v));
-    reach_ = longest_ + 1e-12 * (largest + longest_);
-  }
+  // Call once after the last add().
+  void build();
   std::size_t size() const { return lo_.size(); }
 
-  // Calls f(item) once for each item whose interval meets [a, b], in ascending lo.
+  // Calls f(item) for each item whose axial range meets q's widened by tol, whose radial range
+  // meets q's widened by tol, and whose arc turned by up to `turn` reaches q's arc.
   template <class F>
-  void visit(double a, double b, F&& f) const {
-    const auto first = std::lower_bound(lo_.begin(), lo_.end(), a - reach_);
-    const auto last = std::upper_bound(first, lo_.end(), b);
-    for (auto i = static_cast<std::size_t>(first - lo_.begin()), end = static_cast<std::size_t>(last - lo_.begin());
-         i < end; ++i)
-      if (hi_[i] >= a) f(item_[i]);
+  void visit(const FeatureExtent& q, double tol, double turn, F&& f) {
+    if (lo_.empty()) return;
+    const double a = q.zlo - tol, b = q.zhi + tol;
+    const std::size_t first = start_[bucket(a - reach_)], last = start_[bucket(b) + 1];
+    const bool q_full = q.arc.full;
+    const double qlo = q_full ? 0.0 : wrapped(q.arc.lo), qspan = q_full ? 0.0 : q.arc.span;
+    const double rlo = q.rlo - tol, rhi = q.rhi + tol;
+    if (pass_.size() < last - first) pass_.resize(last - first);
+    const double *lo = lo_.data(), *hi = hi_.data(), *r0 = rlo_.data(), *r1 = rhi_.data();
+    const double *alo = alo_.data(), *aspan = aspan_.data();
+    double* pass = pass_.data();
+    for (std::size_t i = first; i < last; ++i) {
+      // Angular: the moving arc [alo, alo + aspan + turn] meets the settled [qlo, qlo + qspan].
+      double ahead = qlo - alo[i];
+      ahead += ahead < 0.0 ? 2.0 * std::numbers::pi : 0.0;
+      double behind = alo[i] - qlo;
+      behind += behind < 0.0 ? 2.0 * std::numbers::pi : 0.0;
+      const bool angular = q_full | (ahead <= aspan[i] + turn) | (behind <= qspan);
+      pass[i - first] = (lo[i] <= b) & (hi[i] >= a) & (r0[i] <= rhi) & (r1[i] >= rlo) & angular ? 1.0 : 0.0;
+    }
+    for (std::size_t i = first; i < last; ++i)
+      if (pass[i - first] != 0.0) f(item_[i]);
   }
 
  private:
-  struct Entry {
-    double lo, hi;
-    std::uint32_t item;
-  };
-  std::vector<double> lo_, hi_;
+  static double wrapped(double angle) {  // into [0, 2 pi)
+    constexpr double two_pi = 2.0 * std::numbers::pi;
+    double a = std::fmod(angle, two_pi);
+    if (a < 0.0) a += two_pi;
+    return a >= two_pi ? 0.0 : a;
+  }
+  std::size_t bucket(double z) const {
+    const double x = std::floor((z - zmin_) * inv_width_);
+    if (!(x > 0.0)) return 0;  // also NaN
+    return x < double(buckets_ - 1) ? static_cast<std::size_t>(x) : buckets_ - 1;
+  }
+
+  std::vector<double> lo_, hi_, rlo_, rhi_, alo_, aspan_;
   std::vector<std::uint32_t> item_;
-  std::vector<Entry> entries_;
-  double longest_ = 0.0, reach_ = 0.0;
+  std::vector<std::size_t> start_;  // bucket b holds entries [start_[b], start_[b + 1])
+  std::vector<double> pass_;
+  // Scratch of build(): the sorted entries before they are swapped in.
+  std::vector<double> in_lo_, in_hi_, in_rlo_, in_rhi_, in_alo_, in_aspan_;
+  std::vector<std::uint32_t> in_item_, in_bucket_;
+  std::vector<std::size_t> fill_;
+  std::size_t buckets_ = 1;
+  double zmin_ = 0.0, inv_width_ = 0.0, reach_ = 0.0;
 };
+
+inline void AxialIndex::build() {
+  const std::size_t n = lo_.size();
+  double longest = 0.0, zmax = -std::numeric_limits<double>::infinity();
+  zmin_ = std::numeric_limits<double>::infinity();
+  double largest = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    longest = std::max(longest, hi_[i] - lo_[i]);
+    zmin_ = std::min(zmin_, lo_[i]);
+    zmax = std::max(zmax, lo_[i]);
+    largest = std::max(largest, std::fabs(lo_[i]));
+  }
+  // An item with hi >= a has lo >= a - (hi - lo); the rounding of a - longest can exceed that by
+  // an ulp of the coordinates, so the scan starts a little lower (the tests decide).
+  reach_ = longest + 1e-12 * (largest + longest);
+  buckets_ = std::clamp<std::size_t>(n / 2, 1, 4096);
+  const double span = n > 0 ? zmax - zmin_ : 0.0;
+  inv_width_ = span > 0.0 ? double(buckets_) / span : 0.0;
+  // Counting sort by bucket, stable (insertion order within a bucket). The scratch vectors only
+  // ever grow, so a sweep allocates and clears nothing.
+  auto grow = [n](auto& v) {
+    if (v.size() < n) v.resize(n);
+  };
+  grow(in_bucket_);
+  if (start_.size() < buckets_ + 1) start_.resize(buckets_ + 1);
+  if (fill_.size() < buckets_) fill_.resize(buckets_);
+  std::fill(start_.begin(), start_.begin() + buckets_ + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    in_bucket_[i] = static_cast<std::uint32_t>(bucket(lo_[i]));
+    ++start_[in_bucket_[i] + 1];
+  }
+  for (std::size_t b = 0; b < buckets_; ++b) start_[b + 1] += start_[b];
+  std::copy(start_.begin(), start_.begin() + buckets_, fill_.begin());
+  for (auto* v : {&in_lo_, &in_hi_, &in_rlo_, &in_rhi_, &in_alo_, &in_aspan_}) grow(*v);
+  grow(in_item_);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = fill_[in_bucket_[i]]++;
+    in_lo_[j] = lo_[i];
+    in_hi_[j] = hi_[i];
+    in_rlo_[j] = rlo_[i];
+    in_rhi_[j] = rhi_[i];
+    in_alo_[j] = alo_[i];
+    in_aspan_[j] = aspan_[i];
+    in_item_[j] = item_[i];
+  }
+  // The sorted entries become the index; the vectors added to become the next scratch.
+  in_lo_.swap(lo_);
+  in_hi_.swap(hi_);
+  in_rlo_.swap(rlo_);
+  in_rhi_.swap(rhi_);
+  in_alo_.swap(alo_);
+  in_aspan_.swap(aspan_);
+  in_item_.swap(item_);
+  for (auto* v : {&lo_, &hi_, &rlo_, &rhi_, &alo_, &aspan_}) v->resize(n);
+  item_.resize(n);
+}
 
 }  // namespace s3d

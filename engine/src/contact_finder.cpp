@@ -123,12 +123,21 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
         const double e0 = kern::dot(mn, a - ma), e1 = kern::dot(mn, b - ma), e2 = kern::dot(mn, d - ma);
         if (std::min({e0, e1, e2}) > bound || std::max({e0, e1, e2}) < -bound) continue;
         ++stats_.exact_pairs;
+        // The same bound per feature: a corner off the other plane by more than the bound cannot
+        // touch the other triangle, nor can an edge whose two ends lie beyond it on one side.
+        const double md[3] = {d0, d1, d2}, sd[3] = {e0, e1, e2};
+        auto far = [&](double x) { return std::fabs(x) > bound; };
+        auto edge_far = [&](const double* dist, const Triangle& t, const Edge& e) {
+          const int i0 = e.v[0] == t.v[0] ? 0 : e.v[0] == t.v[1] ? 1 : 2;
+          const int i1 = e.v[1] == t.v[0] ? 0 : e.v[1] == t.v[1] ? 1 : 2;
+          return (dist[i0] > bound && dist[i1] > bound) || (dist[i0] < -bound && dist[i1] < -bound);
+        };
         for (int k = 0; k < 3; ++k) {
           // The moving triangle's corners on the settled face, and the settled face's corners
           // on the moving triangle. A vertex is met again from each of its triangles; the merge
           // keeps one.
           const Vec3 v = world_[mtri.v[k]];
-          if (inside(v, sbt)) {
+          if (!far(md[k]) && inside(v, sbt)) {
             const kern::ClosestPoint q = kern::closest_point_triangle(v, a, b, d);
             if (q.dist2 <= tol2) {
               add(raw_, 0.5 * (v + q.point), sn, ContactKind::grain, g, false);
@@ -136,7 +145,7 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
             }
           }
           const Vec3 w = settled_[tri.v[k]];
-          if (inside(w, tri_box_[mt])) {
+          if (!far(sd[k]) && inside(w, tri_box_[mt])) {
             const kern::ClosestPoint q = kern::closest_point_triangle(w, ma, mb, mc);
             if (q.dist2 <= tol2) {
               add(raw_, 0.5 * (w + q.point), -1.0 * mn, ContactKind::grain, g, true);
@@ -146,9 +155,11 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
         }
         for (int ke = 0; ke < 3; ++ke) {
           const Edge& se = topo.edges[topo.triangle_edges[st][ke]];
+          if (edge_far(sd, tri, se)) continue;
           const Vec3 s0 = settled_[se.v[0]], s1 = settled_[se.v[1]];
           for (int km = 0; km < 3; ++km) {
             const Edge& me = topo.edges[topo.triangle_edges[mt][km]];
+            if (edge_far(md, mtri, me)) continue;
             const Vec3 m0 = world_[me.v[0]], m1 = world_[me.v[1]];
             const kern::ClosestSegments cs = kern::closest_points_segments(m0, m1, s0, s1);
             if (cs.dist2 > tol2) continue;

@@ -154,16 +154,25 @@ void RotationSweep::prepare_moving(const FallingGrain& grain, const RotationAxis
   mrho_.lo = 0.0;  // faces between leading vertices come closer to the axis than their corners
   vertex_index_.clear();
   for (std::uint32_t i = 0; i < lead_vertex_.size(); ++i) {
-    const double z = mv_[lead_vertex_[i]].z;
-    vertex_index_.add(i, z, z);
+    const std::uint32_t v = lead_vertex_[i];
+    const double z = mv_[v].z;
+    vertex_index_.add(i, z, z, mrad_[v], mrad_[v], mrad_[v] < near_axis_ ? AngularArc{} : point_arc(mphi_[v]));
   }
-  vertex_index_.sort();
+  vertex_index_.build();
   tri_index_.clear();
-  for (std::uint32_t i = 0; i < lead_tri_.size(); ++i) tri_index_.add(i, lead_tri_[i].zlo, lead_tri_[i].zhi);
-  tri_index_.sort();
+  for (std::uint32_t i = 0; i < lead_tri_.size(); ++i) {
+    const Triangle& tri = topo.triangles[lead_tri_[i].id];
+    // Radially from the axis (a lower bound) to the farthest corner (radius is convex).
+    const double rhi = std::max({mrad_[tri.v[0]], mrad_[tri.v[1]], mrad_[tri.v[2]]});
+    tri_index_.add(i, lead_tri_[i].zlo, lead_tri_[i].zhi, 0.0, rhi, lead_tri_[i].arc);
+  }
+  tri_index_.build();
   edge_index_.clear();
-  for (std::uint32_t i = 0; i < lead_edge_.size(); ++i) edge_index_.add(i, lead_edge_[i].zlo, lead_edge_[i].zhi);
-  edge_index_.sort();
+  for (std::uint32_t i = 0; i < lead_edge_.size(); ++i) {
+    const LeadEdge& e = lead_edge_[i];
+    edge_index_.add(i, e.zlo, e.zhi, e.rlo, e.rhi, e.arc);
+  }
+  edge_index_.build();
   bound_slack_ = kBoundSlackRel * (reach_ + 2.0 * store_.largest_radius()) + tol_;
 }
 
@@ -322,11 +331,10 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
       if (!(into < tol)) continue;
       const double tri_rho = std::max({srad_[tri.v[0]], srad_[tri.v[1]], srad_[tri.v[2]]});
       const AngularArc tri_arc = triangle_arc(tri, srad_, sphi_, near_axis_);
-      // Moving vertices against this face.
-      vertex_index_.visit(tz.lo - tol, tz.hi + tol, [&](std::uint32_t i) {
+      // Moving vertices against this face: in its axial range, not farther from the axis than
+      // its farthest corner, on an arc that reaches it.
+      vertex_index_.visit({tz.lo, tz.hi, 0.0, tri_rho, tri_arc}, tol, best + kArcSlack, [&](std::uint32_t i) {
         const std::uint32_t v = lead_vertex_[i];
-        if (mrad_[v] > tri_rho + tol) return;
-        if (mrad_[v] >= near_axis_ && arc_gap(point_arc(mphi_[v]), tri_arc) > best + kArcSlack) return;
         make_room(point_triangle_);
         point_triangle_.push(mv_[v], a, b, d);
         ++stats_.point_triangle_pairs;
@@ -340,10 +348,8 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
           const Vec3 q = sv_[sv];
           if (q.z >= mz_.lo - tol && q.z <= mz_.hi + tol && srad_[sv] <= mrho_.hi + tol) {
             const AngularArc q_arc = srad_[sv] < near_axis_ ? AngularArc{} : point_arc(sphi_[sv]);
-            tri_index_.visit(q.z - tol, q.z + tol, [&](std::uint32_t i) {
-              const LeadTriangle& lt = lead_tri_[i];
-              if (arc_gap(lt.arc, q_arc) > best + kArcSlack) return;
-              const Triangle& m = topo.triangles[lt.id];
+            tri_index_.visit({q.z, q.z, srad_[sv], srad_[sv], q_arc}, tol, best + kArcSlack, [&](std::uint32_t i) {
+              const Triangle& m = topo.triangles[lead_tri_[i].id];
               make_room(triangle_point_);
               triangle_point_.push(q, mv_[m.v[0]], mv_[m.v[1]], mv_[m.v[2]]);
               ++stats_.triangle_point_pairs;
@@ -364,10 +370,8 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
           if (!er.overlaps(mrho_, tol)) continue;
           const Vec3 bn = f.dir(store_.normal(g, e.tri[0]) + store_.normal(g, e.tri[1]));
           const AngularArc e_arc = segment_arc(sphi_[e.v[0]], sphi_[e.v[1]], er.lo, near_axis_);
-          edge_index_.visit(ez.lo - tol, ez.hi + tol, [&](std::uint32_t i) {
+          edge_index_.visit({ez.lo, ez.hi, er.lo, er.hi, e_arc}, tol, best + kArcSlack, [&](std::uint32_t i) {
             const LeadEdge& me = lead_edge_[i];
-            if (me.rlo > er.hi + tol || er.lo > me.rhi + tol) return;
-            if (arc_gap(me.arc, e_arc) > best + kArcSlack) return;
             make_room(edge_edge_);
             edge_edge_.push(mv_[me.v0], mv_[me.v1], n0, n1, bn);
             ++stats_.edge_edge_pairs;
