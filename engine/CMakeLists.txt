@@ -23,6 +23,7 @@ add_library(settle3d_engine STATIC
   src/mesh.cpp
   src/pack_contacts.cpp
   src/pack_file.cpp
+  src/pack_conversion.cpp
   src/pack_mesher.cpp
   src/morphology.cpp
   src/pathway.cpp
@@ -37,6 +38,7 @@ add_library(settle3d_engine STATIC
   src/sections.cpp
   src/settled_store.cpp
   src/simulation.cpp
+  src/speculative_scheduler.cpp
   src/support_polygon.cpp
   src/vertical_drop.cpp
 )

@@ -19,9 +19,8 @@ Aabb intersection(const Aabb& a, const Aabb& b) {
 
 }  // namespace
 
-ContactFinder::ContactFinder(const SettledStore& store, const FiniteVolumeGrid& grid,
-                             const Boundary& boundary)
-    : store_(store), grid_(grid), boundary_(boundary) {}
+ContactFinder::ContactFinder(GridView& view, const Boundary& boundary)
+    : view_(view), store_(view.store()), boundary_(boundary) {}
 
 void ContactFinder::add(ContactSet& raw, Vec3 point, Vec3 normal, ContactKind kind,
                         std::uint32_t other, bool normal_moves) const {
@@ -219,8 +218,7 @@ void ContactFinder::find(const FallingGrain& grain, ContactSet& out, TouchingPai
   find_planes(pairs);
   const Aabb reach = bounds_.expanded(tol_);
   candidates_.clear();
-  if (log_) log_->push_back(reach);
-  grid_.query(reach, store_, candidates_);
+  view_.query(reach, candidates_);
   stats_.candidate_grains += candidates_.size();
   for (const CandidateGrain& c : candidates_) find_grain(grain, c, pairs);
   merge(size, out);

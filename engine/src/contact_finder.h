@@ -15,7 +15,7 @@
 #include "boundary.h"
 #include "contact.h"
 #include "falling_grain.h"
-#include "finite_volume_grid.h"
+#include "grid_view.h"
 #include "settled_store.h"
 
 namespace s3d {
@@ -29,14 +29,11 @@ struct ContactSearchStats {
 
 class ContactFinder {
  public:
-  ContactFinder(const SettledStore& store, const FiniteVolumeGrid& grid, const Boundary& boundary);
+  ContactFinder(GridView& view, const Boundary& boundary);
 
   // Contacts within kContactRelTol x the grain's sieve diameter, in a deterministic order, and
   // the feature pairs behind them.
   void find(const FallingGrain& grain, ContactSet& out, TouchingPairs& pairs);
-
-  // Records every grid query box into `log` (null: no recording).
-  void log_queries(QueryLog* log) { log_ = log; }
 
   const ContactSearchStats& stats() const { return stats_; }
 
@@ -48,9 +45,8 @@ class ContactFinder {
   void find_grain(const FallingGrain& grain, const CandidateGrain& c, TouchingPairs& pairs);
   void merge(double size, ContactSet& out);
 
+  GridView& view_;
   const SettledStore& store_;
-  const FiniteVolumeGrid& grid_;
-  QueryLog* log_ = nullptr;
   Boundary boundary_;
   ContactSearchStats stats_;
   double tol_ = 0.0;

@@ -5,50 +5,62 @@
 // Periodic sides: a grain near a side is also seen at its image one box length over. A query
 // returns (grain, offset) pairs; the caller adds the offset to the grain's stored coordinates.
 // Grains are stored once, at the position where they settled.
+//
+// Concurrency, as the settled store: one thread inserts (grain ids in ascending order) while
+// workers query for the grains below their snapshot. A cell is a list threaded through the grains,
+// newest first: its head is an atomic id, published after the grain's link is written, and a
+// query skips the ids at or above its limit.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <limits>
+#include <memory>
 #include <vector>
 
+#include "append_only_array.h"
 #include "geometry.h"
 #include "settled_store.h"
 
 namespace s3d {
-
-// The regions a grain's pathway depended on: every box it asked the grid about (or, for a
-// rotation sweep, the smaller region the grain actually swept up to its contact: grains outside
-// it cannot change the first contact). Speculative parallel settling (simulation.cpp) keeps a
-// grain's result only if no grain settled since its snapshot overlaps one of them: then the
-// result is the one sequential settling gives.
-using QueryLog = std::vector<Aabb>;
 
 struct CandidateGrain {
   std::uint32_t id = 0;
   Vec3 offset{};  // periodic image shift (zero without periodic sides)
 };
 
+// "Every grain": the limit of a query that sees the whole store.
+inline constexpr std::uint32_t kAllGrains = std::numeric_limits<std::uint32_t>::max();
+
 class FiniteVolumeGrid {
  public:
   // Covers the box's x and z; in y from the floor up to `height` (cells above collect the rest).
-  FiniteVolumeGrid(Vec3 origin, Vec3 size, double height, double cell_size, bool periodic);
+  // capacity: the most grains it will hold.
+  FiniteVolumeGrid(Vec3 origin, Vec3 size, double height, double cell_size, bool periodic,
+                   std::uint64_t capacity);
 
+  // Grains are inserted in id order, each once.
   void insert(std::uint32_t id, Vec3 cg);
 
-  // Appends to out every grain (and periodic image) whose bounds overlap q, in ascending id order.
-  void query(const Aabb& q, const SettledStore& store, std::vector<CandidateGrain>& out) const;
-
-  double cell_size() const { return cell_; }
+  // Appends to out every grain below `limit` (and periodic image) whose bounds overlap q, in
+  // ascending id order.
+  void query(const Aabb& q, const SettledStore& store, std::vector<CandidateGrain>& out,
+             std::uint32_t limit = kAllGrains) const;
 
  private:
+  static constexpr std::uint32_t kEnd = std::numeric_limits<std::uint32_t>::max();
+
   int cell_index(double v, double lo, int n) const;
-  void query_image(const Aabb& q, Vec3 offset, const SettledStore& store,
-                   std::vector<CandidateGrain>& out) const;
+  void query_image(const Aabb& q, Vec3 offset, const SettledStore& store, std::vector<CandidateGrain>& out,
+                   std::uint32_t limit) const;
 
   Vec3 origin_, size_;
   double cell_;
   bool periodic_;
   int nx_, ny_, nz_;
-  std::vector<std::vector<std::uint32_t>> cells_;
+  std::unique_ptr<std::atomic<std::uint32_t>[]> head_;  // newest grain of each cell, or kEnd
+  AppendOnlyArray<std::uint32_t> next_;                 // per grain: the next older one in its cell
+  std::uint32_t inserted_ = 0;
 };
 
 }  // namespace s3d

@@ -48,12 +48,12 @@ void turn_grain(FallingGrain& grain, const RotationAxis& axis, double angle) {
   grain.set_pose(q * grain.orientation(), cg);
 }
 
-Pathway::Pathway(const Scene& scene, const SettledStore& store, const FiniteVolumeGrid& grid,
-                 VerticalDrop& drop, std::optional<std::uint64_t> trace_grain, KernelVariant kernels)
+Pathway::Pathway(const Scene& scene, GridView& view, VerticalDrop& drop,
+                 std::optional<std::uint64_t> trace_grain, KernelVariant kernels)
     : scene_(scene), boundary_(Boundary::of(scene)), drop_(drop), trace_grain_(trace_grain) {
   if (scene.rotation) {
-    finder_.emplace(store, grid, boundary_);
-    sweep_.emplace(store, grid, boundary_, kernels);
+    finder_.emplace(view, boundary_);
+    sweep_.emplace(view, boundary_, kernels);
   }
 }
 

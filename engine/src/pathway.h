@@ -47,22 +47,14 @@ struct PathwayResult {
 class Pathway {
  public:
   // trace_grain: stream index of a grain whose every move is printed to stderr (diagnostics).
-  Pathway(const Scene& scene, const SettledStore& store, const FiniteVolumeGrid& grid,
-          VerticalDrop& drop, std::optional<std::uint64_t> trace_grain = std::nullopt,
-          KernelVariant kernels = KernelVariant::batched);
+  Pathway(const Scene& scene, GridView& view, VerticalDrop& drop,
+          std::optional<std::uint64_t> trace_grain = std::nullopt, KernelVariant kernels = KernelVariant::batched);
 
   PathwayResult run(FallingGrain& grain);
 
   // Called after every move with the grain in its new pose (tests and diagnostics: e.g. the
   // hard-case tests check each intermediate pose for interpenetration). Empty by default.
   std::function<void(const FallingGrain&)> on_move;
-
-  // Records the grid queries of the pathway (drop, contacts, sweeps) into `log`.
-  void log_queries(QueryLog* log) {
-    drop_.log_queries(log);
-    if (finder_) finder_->log_queries(log);
-    if (sweep_) sweep_->log_queries(log);
-  }
 
   // Rotation machinery, set up only for scenes with "rotation" (null otherwise).
   const RotationSweep* sweep() const { return sweep_ ? &*sweep_ : nullptr; }

@@ -31,9 +31,13 @@ RayIndex::~RayIndex() {
   if (impl_->device) rtcReleaseDevice(impl_->device);
 }
 
-void RayIndex::update() {
+bool RayIndex::update_due() const {
   const auto waiting = store_.size() - indexed_;
-  if (waiting >= std::max<std::size_t>(64, indexed_ / 4)) commit();
+  return waiting >= std::max<std::size_t>(64, indexed_ / 4);
+}
+
+void RayIndex::update() {
+  if (update_due()) commit();
 }
 
 void RayIndex::commit() {

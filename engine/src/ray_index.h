@@ -35,8 +35,10 @@ class RayIndex {
   RayIndex(const RayIndex&) = delete;
   RayIndex& operator=(const RayIndex&) = delete;
 
-  // Brings newly settled grains into the BVH when enough are waiting.
+  // Brings newly settled grains into the BVH when enough are waiting (update_due()). No query may
+  // run meanwhile.
   void update();
+  bool update_due() const;
   // Grains [0, indexed()) are in the BVH; later ones are only in the grid.
   std::uint32_t indexed() const { return indexed_; }
 

@@ -61,13 +61,12 @@ double point_box_distance(Vec3 p, const Aabb& b) {
 
 }  // namespace
 
-RotationSweep::RotationSweep(const SettledStore& store, const FiniteVolumeGrid& grid,
-                             const Boundary& boundary, KernelVariant kernels)
-    : store_(store), grid_(grid), boundary_(boundary), kernels_(kernels) {
-  vertex_stamp_.assign(store.vertices_per_grain(), 0);
-  edge_stamp_.assign(store.topology().edges.size(), 0);
-  mvertex_stamp_.assign(store.vertices_per_grain(), 0);
-  medge_stamp_.assign(store.topology().edges.size(), 0);
+RotationSweep::RotationSweep(GridView& view, const Boundary& boundary, KernelVariant kernels)
+    : view_(view), store_(view.store()), boundary_(boundary), kernels_(kernels) {
+  vertex_stamp_.assign(store_.vertices_per_grain(), 0);
+  edge_stamp_.assign(store_.topology().edges.size(), 0);
+  mvertex_stamp_.assign(store_.vertices_per_grain(), 0);
+  medge_stamp_.assign(store_.topology().edges.size(), 0);
 }
 
 // A fresh mark for the "already seen" stamps; all are cleared once every 2^32 uses.
@@ -188,7 +187,7 @@ double RotationSweep::bound_to(const Aabb& box) const {
 void RotationSweep::rank_candidates(const RotationAxis& axis, const ContactSet& touching) {
   const Aabb ball = Aabb{axis.origin, axis.origin}.expanded(reach_ + tol_);
   candidates_.clear();
-  grid_.query(ball, store_, candidates_);
+  view_.search(ball, candidates_);
   stats_.candidate_grains += candidates_.size();
   ranked_.clear();
   for (const CandidateGrain& c : candidates_) {
@@ -410,12 +409,12 @@ SweepResult RotationSweep::sweep(const FallingGrain& grain, const RotationAxis& 
       result.other = r.grain.id;
     }
   }
-  if (log_) {
+  if (view_.recording()) {
     // What could change this result: a grain in the region the grain sweeps up to the angle found
     // (every point moves at most reach x angle), not everywhere in the query sphere.
     Aabb swept;
     for (std::size_t i = 0; i < mv_.size(); ++i) swept.grow(grain.vertex(static_cast<std::uint32_t>(i)));
-    log_->push_back(swept.expanded(reach_ * std::min(best, 2.0) + tol_));
+    view_.record(swept.expanded(reach_ * std::min(best, 2.0) + tol_));
   }
   result.angle = found ? best : std::numeric_limits<double>::infinity();
   return result;

@@ -37,7 +37,7 @@
 #include "boundary.h"
 #include "contact.h"
 #include "falling_grain.h"
-#include "finite_volume_grid.h"
+#include "grid_view.h"
 #include "lane_block.h"
 #include "settle3d/simulation.h"
 #include "settled_store.h"
@@ -67,8 +67,7 @@ struct SweepStats {
 
 class RotationSweep {
  public:
-  RotationSweep(const SettledStore& store, const FiniteVolumeGrid& grid, const Boundary& boundary,
-                KernelVariant kernels = KernelVariant::batched);
+  RotationSweep(GridView& view, const Boundary& boundary, KernelVariant kernels = KernelVariant::batched);
 
   // First contact when turning the grain about `axis` by up to max_angle. Grains in `touching`
   // (the grain's current contacts) are visited first among grains of equal bound.
@@ -76,9 +75,6 @@ class RotationSweep {
                     const ContactSet& touching);
 
   const SweepStats& stats() const { return stats_; }
-
-  // Records every grid query box into `log` (null: no recording).
-  void log_queries(QueryLog* log) { log_ = log; }
 
  private:
   struct Frame {
@@ -111,9 +107,8 @@ class RotationSweep {
   void gather_grain(const CandidateGrain& c, double& best, bool& found);
   void flush(double& best, bool& found);
 
+  GridView& view_;
   const SettledStore& store_;
-  const FiniteVolumeGrid& grid_;
-  QueryLog* log_ = nullptr;
   Boundary boundary_;
   KernelVariant kernels_;
   SweepStats stats_;

@@ -12,13 +12,21 @@
 // descend from one coarse triangle are contiguous. A patch is such a run of (at most) 16
 // triangles; its box and the largest n_y of its triangles let preselection skip 16 triangles at a
 // time, which keeps refinement 5 (20480 triangles a grain) affordable.
+//
+// Concurrency: one thread appends (the run loop's commit) while workers settle grains against
+// the grains that were there when they started (their snapshot). The buffers are append-only
+// arrays whose blocks never move (append_only_array.h), and size() is advanced with release order
+// after a grain is complete, so a reader that took size() as its snapshot reads only whole,
+// unchanging grains. Blocks hold a power-of-two number of grains (about 1 MiB), so a grain's data
+// are contiguous and found with a shift and a mask.
 #pragma once
 
 #include <Eigen/Geometry>
+#include <atomic>
 #include <cstdint>
 #include <span>
-#include <vector>
 
+#include "append_only_array.h"
 #include "geometry.h"
 #include "mesh.h"
 
@@ -38,63 +46,81 @@ struct SettledGrain {
 
 class SettledStore {
  public:
-  explicit SettledStore(const Topology& topology);
+  // capacity: the most grains the store will hold (the run's grain cap; at most 2^32 - 2 and
+  // 64 GiB of grains, beyond which add() throws std::length_error).
+  SettledStore(const Topology& topology, std::uint64_t capacity);
 
-  // Appends a grain with its posed vertices (world coordinates); returns its id.
+  // Appends a grain with its posed vertices (world coordinates); returns its id. One writer.
   std::uint32_t add(const SettledGrain& grain, std::span<const Vec3> world_vertices);
 
-  std::size_t size() const { return grains_.size(); }
+  // The most grains it can hold (the capacity asked for, within the limits above).
+  std::uint64_t capacity() const { return capacity_; }
+  // Grains [0, size()) are complete; a reader's snapshot.
+  std::uint32_t size() const { return size_.load(std::memory_order_acquire); }
   const Topology& topology() const { return topology_; }
   std::uint32_t vertices_per_grain() const { return topology_.vertex_count; }
-  std::uint32_t triangles_per_grain() const {
-    return static_cast<std::uint32_t>(topology_.triangles.size());
-  }
-  const SettledGrain& grain(std::uint32_t id) const { return grains_[id]; }
-  const std::vector<SettledGrain>& grains() const { return grains_; }
+  std::uint32_t triangles_per_grain() const { return triangles_; }
+  const SettledGrain& grain(std::uint32_t id) const { return records_.block(id >> shift_)[id & mask_]; }
 
   Vec3 vertex(std::uint32_t grain, std::uint32_t local) const {
-    const std::size_t i = std::size_t(grain) * vertices_per_grain() + local;
-    return {vx_[i], vy_[i], vz_[i]};
+    const std::size_t i = vertex_index(grain, local);
+    const std::size_t b = grain >> shift_;
+    return {vx_.block(b)[i], vy_.block(b)[i], vz_.block(b)[i]};
   }
   Vec3 normal(std::uint32_t grain, std::uint32_t local_triangle) const {
-    const std::size_t i = std::size_t(grain) * triangles_per_grain() + local_triangle;
-    return {nx_[i], ny_[i], nz_[i]};
+    const std::size_t i = triangle_index(grain, local_triangle);
+    const std::size_t b = grain >> shift_;
+    return {nx_.block(b)[i], ny_.block(b)[i], nz_.block(b)[i]};
   }
   double normal_y(std::uint32_t grain, std::uint32_t local_triangle) const {
-    return ny_[std::size_t(grain) * triangles_per_grain() + local_triangle];
+    return ny_.block(grain >> shift_)[triangle_index(grain, local_triangle)];
   }
   // Raw vertex arrays of one grain (x, y, z), for exports and the ray index.
   std::span<const double> xs(std::uint32_t grain) const { return slice(vx_, grain); }
   std::span<const double> ys(std::uint32_t grain) const { return slice(vy_, grain); }
   std::span<const double> zs(std::uint32_t grain) const { return slice(vz_, grain); }
-  void copy_vertices(std::uint32_t grain, std::vector<Vec3>& out) const;
 
   std::uint32_t triangles_per_patch() const { return triangles_per_patch_; }
   std::uint32_t patches_per_grain() const { return patches_per_grain_; }
   const Aabb& patch_bounds(std::uint32_t grain, std::uint32_t patch) const {
-    return patch_bounds_[std::size_t(grain) * patches_per_grain_ + patch];
+    return patch_bounds_.block(grain >> shift_)[patch_index(grain, patch)];
   }
   double patch_max_normal_y(std::uint32_t grain, std::uint32_t patch) const {
-    return patch_max_ny_[std::size_t(grain) * patches_per_grain_ + patch];
+    return patch_max_ny_.block(grain >> shift_)[patch_index(grain, patch)];
   }
 
-  double top() const { return top_; }                     // highest settled point, mm
-  double largest_radius() const { return largest_radius_; }  // largest bounding radius, mm
+  // Highest settled point and largest bounding radius, mm. They only grow, and are updated
+  // before a grain is published, so a reader's value covers at least every grain it can see.
+  double top() const { return top_.load(std::memory_order_relaxed); }
+  double largest_radius() const { return largest_radius_.load(std::memory_order_relaxed); }
 
  private:
-  std::span<const double> slice(const std::vector<double>& v, std::uint32_t grain) const {
-    return {v.data() + std::size_t(grain) * vertices_per_grain(), vertices_per_grain()};
+  std::size_t vertex_index(std::uint32_t grain, std::uint32_t local) const {
+    return std::size_t(grain & mask_) * topology_.vertex_count + local;
+  }
+  std::size_t triangle_index(std::uint32_t grain, std::uint32_t local) const {
+    return std::size_t(grain & mask_) * triangles_ + local;
+  }
+  std::size_t patch_index(std::uint32_t grain, std::uint32_t patch) const {
+    return std::size_t(grain & mask_) * patches_per_grain_ + patch;
+  }
+  std::span<const double> slice(const AppendOnlyArray<double>& v, std::uint32_t grain) const {
+    return {v.block(grain >> shift_) + vertex_index(grain, 0), vertices_per_grain()};
   }
 
   Topology topology_;
-  std::vector<SettledGrain> grains_;
-  std::vector<double> vx_, vy_, vz_;
-  std::vector<double> nx_, ny_, nz_;
+  std::uint32_t triangles_ = 0;
   std::uint32_t triangles_per_patch_ = 1, patches_per_grain_ = 1;
-  std::vector<Aabb> patch_bounds_;
-  std::vector<double> patch_max_ny_;
-  double top_ = -std::numeric_limits<double>::infinity();
-  double largest_radius_ = 0.0;
+  std::uint32_t shift_ = 0, mask_ = 0;  // grains per block = 1 << shift_
+  std::uint64_t capacity_ = 0;
+  AppendOnlyArray<SettledGrain> records_;
+  AppendOnlyArray<double> vx_, vy_, vz_;
+  AppendOnlyArray<double> nx_, ny_, nz_;
+  AppendOnlyArray<Aabb> patch_bounds_;
+  AppendOnlyArray<double> patch_max_ny_;
+  std::atomic<std::uint32_t> size_{0};
+  std::atomic<double> top_{-std::numeric_limits<double>::infinity()};
+  std::atomic<double> largest_radius_{0.0};
 };
 
 }  // namespace s3d

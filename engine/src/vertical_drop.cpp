@@ -12,11 +12,10 @@ namespace s3d {
 using kern::kFacingNormalY;
 using kern::kNoShift;
 
-VerticalDrop::VerticalDrop(const SettledStore& store, const FiniteVolumeGrid& grid,
-                           const RayIndex* rays, double floor_y, KernelVariant kernels)
-    : store_(store), grid_(grid), rays_(rays), floor_y_(floor_y), kernels_(kernels) {
-  vertex_stamp_.assign(store.vertices_per_grain(), 0);
-  edge_stamp_.assign(store.topology().edges.size(), 0);
+VerticalDrop::VerticalDrop(GridView& view, const RayIndex* rays, double floor_y, KernelVariant kernels)
+    : view_(view), store_(view.store()), rays_(rays), floor_y_(floor_y), kernels_(kernels) {
+  vertex_stamp_.assign(store_.vertices_per_grain(), 0);
+  edge_stamp_.assign(store_.topology().edges.size(), 0);
 }
 
 void VerticalDrop::prepare_falling(const FallingGrain& grain) {
@@ -72,6 +71,9 @@ double VerticalDrop::ray_bound(const FallingGrain& grain, double cap) {
     RayHit hit;
     ++stats_.rays;
     if (!rays_->first_below({v.x, start_y + v.y, v.z}, hit)) continue;
+    // The index only ever holds grains below every running pathway's snapshot (it is rebuilt
+    // while no grain is in flight); a newer one would not be this pathway's to see.
+    if (hit.grain >= view_.snapshot()) continue;
     // Same facing filter as gather(), so the bound never exceeds what the kernels can reach.
     if (!(store_.normal_y(hit.grain, hit.triangle) > kFacingNormalY)) continue;
     const Triangle& tri = topo.triangles[hit.triangle];
@@ -255,8 +257,7 @@ DropResult VerticalDrop::drop(const FallingGrain& grain) {
   column.lo.y = bound + offset_min_y_ - margin_;
   column.hi.y = grain.placed() ? grain.cg().y + offset_max_y_ : std::numeric_limits<double>::infinity();
   candidates_.clear();
-  if (log_) log_->push_back(column);
-  grid_.query(column, store_, candidates_);
+  view_.query(column, candidates_);
   stats_.candidate_grains += candidates_.size();
   // Highest first: each contact raises `best` and prunes the grains below it. Ties by id so the
   // order (and with it the work done) is the same in every run.

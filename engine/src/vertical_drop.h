@@ -24,7 +24,7 @@
 
 #include "falling_grain.h"
 #include "kernels/vertical_point_triangle.h"
-#include "finite_volume_grid.h"
+#include "grid_view.h"
 #include "ray_index.h"
 #include "settle3d/simulation.h"
 #include "settled_store.h"
@@ -46,16 +46,14 @@ struct DropStats {
 
 class VerticalDrop {
  public:
-  VerticalDrop(const SettledStore& store, const FiniteVolumeGrid& grid, const RayIndex* rays,
-               double floor_y, KernelVariant kernels = KernelVariant::batched);
+  VerticalDrop(GridView& view, const RayIndex* rays, double floor_y,
+               KernelVariant kernels = KernelVariant::batched);
 
   // Drops the grain from its current height (from above everything when not yet placed).
   DropResult drop(const FallingGrain& grain);
 
   const DropStats& stats() const { return stats_; }
 
-  // Records every grid query box into `log` (null: no recording).
-  void log_queries(QueryLog* log) { log_ = log; }
 
  private:
   void prepare_falling(const FallingGrain& grain);
@@ -65,9 +63,8 @@ class VerticalDrop {
   void point_triangle(Vec3 p, const kern::TriangleSoA& tri, std::size_t n);
   static bool edges_approach(Vec3 m10, Vec3 n10, Vec3 outward);
 
+  GridView& view_;
   const SettledStore& store_;
-  const FiniteVolumeGrid& grid_;
-  QueryLog* log_ = nullptr;
   const RayIndex* rays_;
   double floor_y_;
   KernelVariant kernels_;

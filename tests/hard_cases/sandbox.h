@@ -12,6 +12,7 @@
 
 #include "falling_grain.h"
 #include "finite_volume_grid.h"
+#include "grid_view.h"
 #include "grain_library.h"
 #include "grain_stream.h"
 #include "pathway.h"
@@ -28,13 +29,14 @@ class Sandbox {
   explicit Sandbox(Scene scene)
       : scene_(std::move(scene)),
         library_(scene_),
-        store_(library_.topology),
+        store_(library_.topology, kCapacity),
         grid_({scene_.box_origin[0], scene_.box_origin[1], scene_.box_origin[2]},
               {scene_.box_size[0], scene_.box_size[1], scene_.box_size[2]}, scene_.box_size[1] + 10.0,
-              std::max(library_.largest_diameter, 1e-3), scene_.sides == SidesMode::periodic),
+              std::max(library_.largest_diameter, 1e-3), scene_.sides == SidesMode::periodic, store_.capacity()),
+        view_(grid_, store_),
         rays_(store_, {scene_.box_origin[0], scene_.box_origin[1], scene_.box_origin[2]}),
-        drop_(store_, grid_, &rays_, scene_.box_origin[1]),
-        pathway_(scene_, store_, grid_, drop_) {}
+        drop_(view_, &rays_, scene_.box_origin[1]),
+        pathway_(scene_, view_, drop_) {}
 
   // A grain of kind 0 with sieve diameter d (and its class's morphology), posed as given.
   GrainSpec spec(double d, const Eigen::Quaterniond& q, double x, double z) {
@@ -135,10 +137,12 @@ class Sandbox {
     for (const Vec3& v : world) ASSERT_GE(v.y, scene_.box_origin[1] - 1e-9 * pg.sieve_diameter);
   }
 
+  static constexpr std::uint64_t kCapacity = 100000;  // grains a sandbox may hold
   Scene scene_;
   GrainLibrary library_;
   SettledStore store_;
   FiniteVolumeGrid grid_;
+  GridView view_;
   RayIndex rays_;
   VerticalDrop drop_;
   Pathway pathway_;

@@ -1,0 +1,112 @@
+#include "speculative_scheduler.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+
+namespace s3d {
+
+SpeculativeScheduler::SpeculativeScheduler(int threads, const SettledStore& store, bool periodic, Vec3 box_size)
+    : threads_(std::max(1, threads)),
+      store_(store),
+      periodic_(periodic),
+      box_size_(box_size),
+      window_min_(threads_ > 1 ? static_cast<std::size_t>(threads_ + 1) : 1),
+      window_max_(threads_ > 1 ? static_cast<std::size_t>(8 * threads_) : 1),
+      window_(threads_ > 1 ? static_cast<std::size_t>(2 * threads_) : 1) {}
+
+void SpeculativeScheduler::run(SettlingClient& client) {
+  if (threads_ == 1) {
+    work(client, 0);
+    return;
+  }
+  // One long-lived loop per thread. A single loop can finish the run on its own (it settles and
+  // commits), so the run is correct however the arena schedules them.
+  tbb::task_arena arena(threads_);
+  arena.execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, threads_, 1), [&](const tbb::blocked_range<int>& r) {
+          for (int w = r.begin(); w != r.end(); ++w) work(client, w);
+        },
+        tbb::simple_partitioner());
+  });
+}
+
+// Does a grain committed since the slot's snapshot meet a region its pathway depended on? Then
+// its result may differ from the sequential one and it must be settled again.
+bool SpeculativeScheduler::conflicts(const Slot& slot) const {
+  const int images = periodic_ ? 1 : 0;
+  for (std::uint32_t id = slot.snapshot, end = store_.size(); id < end; ++id) {
+    const Aabb& b = store_.grain(id).bounds;
+    for (int di = -images; di <= images; ++di)
+      for (int dk = -images; dk <= images; ++dk) {
+        const Aabb image = b.translated({di * box_size_.x, 0.0, dk * box_size_.z});
+        for (const Aabb& q : slot.log)
+          if (image.overlaps(q)) return true;
+      }
+  }
+  return false;
+}
+
+Slot* SpeculativeScheduler::first_pending() {
+  for (Slot& s : flight_)
+    if (s.state == Slot::State::pending) return &s;
+  return nullptr;
+}
+
+// With the lock held: commit what is ready at the front, resize and refill the window, run due
+// maintenance once nothing is in flight.
+void SpeculativeScheduler::advance(SettlingClient& client) {
+  if (!over_ && client.stop_requested()) over_ = true;
+  while (!over_ && !flight_.empty() && flight_.front().state == Slot::State::done) {
+    Slot& front = flight_.front();
+    if (conflicts(front)) {
+      front.state = Slot::State::pending;
+      ++resettled_;
+      window_ = std::max(window_min_, window_ > window_min_ + threads_ ? window_ - threads_ : window_min_);
+      clean_commits_ = 0;
+      break;
+    }
+    if (!client.commit(front)) over_ = true;
+    flight_.pop_front();
+    if (++clean_commits_ >= window_) {
+      window_ = std::min(window_max_, window_ + threads_);
+      clean_commits_ = 0;
+    }
+    if (client.maintenance_due()) draining_ = true;
+  }
+  if (draining_ && running_ == 0) {
+    client.maintain();
+    draining_ = false;
+  }
+  while (!over_ && !draining_ && flight_.size() < window_) flight_.emplace_back().spec = client.next_grain();
+  client.progress();
+}
+
+void SpeculativeScheduler::work(SettlingClient& client, int worker) {
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    advance(client);
+    if (over_ && running_ == 0) break;
+    Slot* slot = over_ || draining_ ? nullptr : first_pending();
+    if (!slot) {
+      changed_.wait(lock);
+      continue;
+    }
+    slot->state = Slot::State::running;
+    slot->snapshot = store_.size();
+    ++running_;
+    lock.unlock();
+    client.settle(*slot, worker);
+    lock.lock();
+    slot->state = Slot::State::done;
+    --running_;
+    changed_.notify_all();
+  }
+  changed_.notify_all();
+}
+
+}  // namespace s3d
