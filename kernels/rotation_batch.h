@@ -28,6 +28,7 @@
 #include <numbers>
 
 #include "kernels/rotation_contact.h"
+#include "kernels/simd_isa.h"
 #include "kernels/tolerances.h"
 #include "kernels/vec3.h"
 
@@ -97,7 +98,7 @@ namespace batch_detail {
 // Kept for the scalar kernel whatever the estimates say: a circle (almost) parallel to the plane
 // (|N_xy| <= 1.4e-10 |N|), near-tangent crossings (1 - |cos alpha| < 1e-6), and slivers (height
 // below 1e-5 of the distance from the axis), where the estimates lose their margin.
-inline void point_triangle_filter_loop(const double* __restrict lpx, const double* __restrict lpy,
+S3D_LOOP_BODY void point_triangle_filter_loop(const double* __restrict lpx, const double* __restrict lpy,
                                        const double* __restrict lpz, const double* __restrict lax,
                                        const double* __restrict lay, const double* __restrict laz,
                                        const double* __restrict lbx, const double* __restrict lby,
@@ -156,12 +157,20 @@ inline void point_triangle_filter_loop(const double* __restrict lpx, const doubl
   }
 }
 
+// The loop compiled for each instruction set (simd_isa.h).
+inline void point_triangle_filter_baseline(const double* __restrict px, const double* __restrict py, const double* __restrict pz, const double* __restrict ax, const double* __restrict ay, const double* __restrict az, const double* __restrict bx, const double* __restrict by, const double* __restrict bz, const double* __restrict cx, const double* __restrict cy, const double* __restrict cz, double* __restrict out, std::size_t n, double sense, double max_angle) {
+  point_triangle_filter_loop(px, py, pz, ax, ay, az, bx, by, bz, cx, cy, cz, out, n, sense, max_angle);
+}
+S3D_TARGET_AVX2 inline void point_triangle_filter_avx2(const double* __restrict px, const double* __restrict py, const double* __restrict pz, const double* __restrict ax, const double* __restrict ay, const double* __restrict az, const double* __restrict bx, const double* __restrict by, const double* __restrict bz, const double* __restrict cx, const double* __restrict cy, const double* __restrict cz, double* __restrict out, std::size_t n, double sense, double max_angle) {
+  point_triangle_filter_loop(px, py, pz, ax, ay, az, bx, by, bz, cx, cy, cz, out, n, sense, max_angle);
+}
+
 }  // namespace batch_detail
 
 inline void rotation_point_triangle_filter(const PointTriangleLanes& in, std::size_t n, double sense,
-                                           double max_angle, double* keep) {
-  batch_detail::point_triangle_filter_loop(in.px, in.py, in.pz, in.ax, in.ay, in.az, in.bx, in.by, in.bz, in.cx,
-                                           in.cy, in.cz, keep, n, sense, max_angle);
+                                           double max_angle, double* keep, Isa isa = Isa::baseline) {
+  auto* loop = isa == Isa::avx2 ? batch_detail::point_triangle_filter_avx2 : batch_detail::point_triangle_filter_baseline;
+  loop(in.px, in.py, in.pz, in.ax, in.ay, in.az, in.bx, in.by, in.bz, in.cx, in.cy, in.cz, keep, n, sense, max_angle);
 }
 
 namespace batch_detail {
@@ -176,7 +185,7 @@ namespace batch_detail {
 // Kept for the scalar kernel: both edges (almost) in planes z = const, the linear and
 // equal-distance cases (|A| <= 1e-10 of the size squared), near-tangent roots (discriminant
 // below 1e-10 T) and meetings within 0.1 of an edge length from the axis.
-inline void edge_edge_filter_loop(const double* __restrict lm0x, const double* __restrict lm0y,
+S3D_LOOP_BODY void edge_edge_filter_loop(const double* __restrict lm0x, const double* __restrict lm0y,
                                   const double* __restrict lm0z, const double* __restrict lm1x,
                                   const double* __restrict lm1y, const double* __restrict lm1z,
                                   const double* __restrict ln0x, const double* __restrict ln0y,
@@ -244,19 +253,27 @@ inline void edge_edge_filter_loop(const double* __restrict lm0x, const double* _
   }
 }
 
+inline void edge_edge_filter_baseline(const double* __restrict m0x, const double* __restrict m0y, const double* __restrict m0z, const double* __restrict m1x, const double* __restrict m1y, const double* __restrict m1z, const double* __restrict n0x, const double* __restrict n0y, const double* __restrict n0z, const double* __restrict n1x, const double* __restrict n1y, const double* __restrict n1z, double* __restrict out, std::size_t n, double sense, double max_angle) {
+  edge_edge_filter_loop(m0x, m0y, m0z, m1x, m1y, m1z, n0x, n0y, n0z, n1x, n1y, n1z, out, n, sense, max_angle);
+}
+S3D_TARGET_AVX2 inline void edge_edge_filter_avx2(const double* __restrict m0x, const double* __restrict m0y, const double* __restrict m0z, const double* __restrict m1x, const double* __restrict m1y, const double* __restrict m1z, const double* __restrict n0x, const double* __restrict n0y, const double* __restrict n0z, const double* __restrict n1x, const double* __restrict n1y, const double* __restrict n1z, double* __restrict out, std::size_t n, double sense, double max_angle) {
+  edge_edge_filter_loop(m0x, m0y, m0z, m1x, m1y, m1z, n0x, n0y, n0z, n1x, n1y, n1z, out, n, sense, max_angle);
+}
+
 }  // namespace batch_detail
 
 inline void rotation_edge_edge_filter(const EdgeEdgeLanes& in, std::size_t n, double sense,
-                                      double max_angle, double* keep) {
-  batch_detail::edge_edge_filter_loop(in.m0x, in.m0y, in.m0z, in.m1x, in.m1y, in.m1z, in.n0x, in.n0y, in.n0z,
-                                      in.n1x, in.n1y, in.n1z, keep, n, sense, max_angle);
+                                      double max_angle, double* keep, Isa isa = Isa::baseline) {
+  auto* loop = isa == Isa::avx2 ? batch_detail::edge_edge_filter_avx2 : batch_detail::edge_edge_filter_baseline;
+  loop(in.m0x, in.m0y, in.m0z, in.m1x, in.m1y, in.m1z, in.n0x, in.n0y, in.n0z, in.n1x, in.n1y, in.n1z, keep, n, sense,
+       max_angle);
 }
 
 // Per-lane results, equal to the scalar kernel's on every lane: angle[i] is
 // rotation_point_triangle(lane i, sense, max_angle).angle. `keep` is scratch of n doubles.
 inline void rotation_point_triangle_batch(const PointTriangleLanes& in, std::size_t n, double sense,
-                                          double max_angle, double* angle, double* keep) {
-  rotation_point_triangle_filter(in, n, sense, max_angle, keep);
+                                          double max_angle, double* angle, double* keep, Isa isa = Isa::baseline) {
+  rotation_point_triangle_filter(in, n, sense, max_angle, keep, isa);
   for (std::size_t i = 0; i < n; ++i)
     angle[i] = keep[i] ? rotation_point_triangle({in.px[i], in.py[i], in.pz[i]}, {in.ax[i], in.ay[i], in.az[i]},
                                                  {in.bx[i], in.by[i], in.bz[i]}, {in.cx[i], in.cy[i], in.cz[i]},
@@ -266,8 +283,8 @@ inline void rotation_point_triangle_batch(const PointTriangleLanes& in, std::siz
 }
 
 inline void rotation_edge_edge_batch(const EdgeEdgeLanes& in, std::size_t n, double sense,
-                                     double max_angle, double* angle, double* keep) {
-  rotation_edge_edge_filter(in, n, sense, max_angle, keep);
+                                     double max_angle, double* angle, double* keep, Isa isa = Isa::baseline) {
+  rotation_edge_edge_filter(in, n, sense, max_angle, keep, isa);
   for (std::size_t i = 0; i < n; ++i)
     angle[i] = keep[i] ? rotation_edge_edge({in.m0x[i], in.m0y[i], in.m0z[i]}, {in.m1x[i], in.m1y[i], in.m1z[i]},
                                             {in.n0x[i], in.n0y[i], in.n0z[i]}, {in.n1x[i], in.n1y[i], in.n1z[i]},
@@ -281,8 +298,8 @@ inline void rotation_edge_edge_batch(const EdgeEdgeLanes& in, std::size_t n, dou
 // which changes no lane's answer below it (each kernel returns its smallest crossing up to
 // max_angle), only skips work.
 inline BatchFirst rotation_point_triangle_first(const PointTriangleLanes& in, std::size_t n, double sense,
-                                                double max_angle, double* keep) {
-  rotation_point_triangle_filter(in, n, sense, max_angle, keep);
+                                                double max_angle, double* keep, Isa isa = Isa::baseline) {
+  rotation_point_triangle_filter(in, n, sense, max_angle, keep, isa);
   BatchFirst first;
   double limit = max_angle;
   for (std::size_t i = 0; i < n; ++i) {
@@ -300,8 +317,8 @@ inline BatchFirst rotation_point_triangle_first(const PointTriangleLanes& in, st
 }
 
 inline BatchFirst rotation_edge_edge_first(const EdgeEdgeLanes& in, std::size_t n, double sense,
-                                           double max_angle, double* keep) {
-  rotation_edge_edge_filter(in, n, sense, max_angle, keep);
+                                           double max_angle, double* keep, Isa isa = Isa::baseline) {
+  rotation_edge_edge_filter(in, n, sense, max_angle, keep, isa);
   BatchFirst first;
   double limit = max_angle;
   for (std::size_t i = 0; i < n; ++i) {

@@ -20,6 +20,7 @@
 #include <cstddef>
 #include <limits>
 
+#include "kernels/simd_isa.h"
 #include "kernels/tolerances.h"
 #include "kernels/vec3.h"
 #include "kernels/vertical_point_triangle.h"  // kNoShift
@@ -146,13 +147,15 @@ struct SegmentSoA {
 // lane. The second finishes the marked lanes (hits, and the rare parallel cases) with the scalar
 // form. Most pairs that survive preselection still miss, so the divisions are only paid for
 // hits; the result equals the scalar form bit for bit and no NaN is ever returned.
-inline void vertical_edge_edge_batch(Vec3 m0, Vec3 m1, const SegmentSoA& seg, std::size_t n,
-                                     double* out) {
+namespace detail {
+
+// The first pass, compiled for each instruction set (simd_isa.h).
+S3D_LOOP_BODY void vertical_edge_edge_filter(Vec3 m0, Vec3 m1, const double* __restrict x0,
+                                             const double* __restrict z0, const double* __restrict x1,
+                                             const double* __restrict z1, std::size_t n, double* __restrict out) {
   const double m10x = m1.x - m0.x, m10z = m1.z - m0.z;
   const double lm2 = m10x * m10x + m10z * m10z;
   const double marker = std::numeric_limits<double>::quiet_NaN();
-  // Local copies of the column pointers, so the compiler need not reload them per lane.
-  const double *x0 = seg.x0, *y0 = seg.y0, *z0 = seg.z0, *x1 = seg.x1, *y1 = seg.y1, *z1 = seg.z1;
   for (std::size_t i = 0; i < n; ++i) {
     const double n10x = x1[i] - x0[i], n10z = z1[i] - z0[i];
     const double det = m10x * n10z - m10z * n10x;
@@ -167,6 +170,26 @@ inline void vertical_edge_edge_batch(Vec3 m0, Vec3 m1, const SegmentSoA& seg, st
     const bool miss = regular & ((sa < lo) | (sa > hi) | (ta < lo) | (ta > hi));
     out[i] = miss ? kNoShift : marker;
   }
+}
+inline void vertical_edge_edge_filter_baseline(Vec3 m0, Vec3 m1, const double* __restrict x0, const double* __restrict z0,
+                                               const double* __restrict x1, const double* __restrict z1, std::size_t n,
+                                               double* __restrict out) {
+  vertical_edge_edge_filter(m0, m1, x0, z0, x1, z1, n, out);
+}
+S3D_TARGET_AVX2 inline void vertical_edge_edge_filter_avx2(Vec3 m0, Vec3 m1, const double* __restrict x0,
+                                                           const double* __restrict z0, const double* __restrict x1,
+                                                           const double* __restrict z1, std::size_t n,
+                                                           double* __restrict out) {
+  vertical_edge_edge_filter(m0, m1, x0, z0, x1, z1, n, out);
+}
+
+}  // namespace detail
+
+inline void vertical_edge_edge_batch(Vec3 m0, Vec3 m1, const SegmentSoA& seg, std::size_t n, double* out,
+                                     Isa isa = Isa::baseline) {
+  (isa == Isa::avx2 ? detail::vertical_edge_edge_filter_avx2 : detail::vertical_edge_edge_filter_baseline)(
+      m0, m1, seg.x0, seg.z0, seg.x1, seg.z1, n, out);
+  const double *x0 = seg.x0, *y0 = seg.y0, *z0 = seg.z0, *x1 = seg.x1, *y1 = seg.y1, *z1 = seg.z1;
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isnan(out[i])) continue;
     out[i] = vertical_edge_edge(m0, m1, {x0[i], y0[i], z0[i]}, {x1[i], y1[i], z1[i]}).shift;

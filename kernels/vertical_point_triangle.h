@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <limits>
 
+#include "kernels/simd_isa.h"
 #include "kernels/tolerances.h"
 #include "kernels/vec3.h"
 
@@ -66,11 +67,11 @@ struct TriangleSoA {
 // no hit). Two passes, as in vertical_edge_edge_batch: a branch-free, vectorised pass applies the
 // scalar form's miss tests (same expressions, same verdicts) and marks the rest with a quiet NaN;
 // the scalar form then finishes the marked lanes. Equal to the scalar form bit for bit.
-inline void vertical_point_triangle_batch(Vec3 p, const TriangleSoA& tri, std::size_t n,
-                                          double* out) {
+namespace detail {
+
+// The first pass, compiled for each instruction set (simd_isa.h).
+S3D_LOOP_BODY void vertical_point_triangle_filter(Vec3 p, const double* __restrict x0, const double* __restrict y0, const double* __restrict z0, const double* __restrict x1, const double* __restrict y1, const double* __restrict z1, const double* __restrict x2, const double* __restrict y2, const double* __restrict z2, std::size_t n, double* __restrict out) {
   const double marker = std::numeric_limits<double>::quiet_NaN();
-  const double *x0 = tri.x0, *y0 = tri.y0, *z0 = tri.z0, *x1 = tri.x1, *y1 = tri.y1, *z1 = tri.z1,
-               *x2 = tri.x2, *y2 = tri.y2, *z2 = tri.z2;
   for (std::size_t i = 0; i < n; ++i) {
     const double n10x = x1[i] - x0[i], n10y = y1[i] - y0[i], n10z = z1[i] - z0[i];
     const double n20x = x2[i] - x0[i], n20y = y2[i] - y0[i], n20z = z2[i] - z0[i];
@@ -87,6 +88,18 @@ inline void vertical_point_triangle_batch(Vec3 p, const TriangleSoA& tri, std::s
                       (sa + ta > (1.0 + kParamSlack) * abs_det);
     out[i] = miss ? kNoShift : marker;
   }
+}
+inline void vertical_point_triangle_filter_baseline(Vec3 p, const double* __restrict x0, const double* __restrict y0, const double* __restrict z0, const double* __restrict x1, const double* __restrict y1, const double* __restrict z1, const double* __restrict x2, const double* __restrict y2, const double* __restrict z2, std::size_t n, double* __restrict out) { vertical_point_triangle_filter(p, x0, y0, z0, x1, y1, z1, x2, y2, z2, n, out); }
+S3D_TARGET_AVX2 inline void vertical_point_triangle_filter_avx2(Vec3 p, const double* __restrict x0, const double* __restrict y0, const double* __restrict z0, const double* __restrict x1, const double* __restrict y1, const double* __restrict z1, const double* __restrict x2, const double* __restrict y2, const double* __restrict z2, std::size_t n, double* __restrict out) { vertical_point_triangle_filter(p, x0, y0, z0, x1, y1, z1, x2, y2, z2, n, out); }
+
+}  // namespace detail
+
+inline void vertical_point_triangle_batch(Vec3 p, const TriangleSoA& tri, std::size_t n, double* out,
+                                          Isa isa = Isa::baseline) {
+  const double *x0 = tri.x0, *y0 = tri.y0, *z0 = tri.z0, *x1 = tri.x1, *y1 = tri.y1, *z1 = tri.z1,
+               *x2 = tri.x2, *y2 = tri.y2, *z2 = tri.z2;
+  (isa == Isa::avx2 ? detail::vertical_point_triangle_filter_avx2 : detail::vertical_point_triangle_filter_baseline)(
+      p, x0, y0, z0, x1, y1, z1, x2, y2, z2, n, out);
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isnan(out[i])) continue;
     out[i] = vertical_point_triangle(p, {x0[i], y0[i], z0[i]}, {x1[i], y1[i], z1[i]},

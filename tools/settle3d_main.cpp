@@ -89,7 +89,11 @@ int cmd_run(const RunArgs& args) {
   }
   prepare_output_dir(out);
   options.threads = args.threads;
-  options.kernels = args.kernels == "reference" ? s3d::KernelVariant::reference : s3d::KernelVariant::batched;
+  for (const s3d::KernelVariant v : {s3d::KernelVariant::batched, s3d::KernelVariant::batched_sse2,
+                                     s3d::KernelVariant::batched_avx2, s3d::KernelVariant::reference})
+    if (args.kernels == s3d::kernel_variant_name(v)) options.kernels = v;
+  if (!s3d::kernel_variant_supported(options.kernels))
+    throw s3d::InputError("run: --kernels " + args.kernels + ": this CPU has no AVX2 (use batched or batched-sse2)");
   if (args.trace_grain >= 0) options.trace_grain = static_cast<std::uint64_t>(args.trace_grain);
   options.stop = &g_stop;
   const bool progress = !args.quiet && ::isatty(STDERR_FILENO);
@@ -370,9 +374,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1024));
   run->add_flag("--quiet", run_args.quiet, "no progress line and no summary");
   run->add_option("--kernels", run_args.kernels,
-                  "contact kernels: batched (default, fastest) or reference (scalar, one pair at a time); "
-                  "same pack either way")
-      ->check(CLI::IsMember({"batched", "reference"}))
+                  "contact kernels: batched (default: vectorised for the widest instruction set the CPU "
+                  "has), batched-sse2, batched-avx2, or reference (scalar, one pair at a time); the same "
+                  "pack with each")
+      ->check(CLI::IsMember({"batched", "batched-sse2", "batched-avx2", "reference"}))
       ->capture_default_str();
   run->add_option("--trace-grain", run_args.trace_grain,
                   "print every move of grain N (by drop order, from 0) and each jammed or capped grain")

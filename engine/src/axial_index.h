@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "angular_arc.h"
+#include "kernels/simd_isa.h"
 
 namespace s3d {
 
@@ -53,41 +54,79 @@ class AxialIndex {
   }
   // Call once after the last add().
   void build();
+  // The instruction set of the scan loop (simd_isa.h).
+  void set_isa(kern::Isa isa) { isa_ = isa; }
   std::size_t size() const { return lo_.size(); }
 
   // Calls f(item) for each item whose axial range meets q's widened by tol, whose radial range
   // meets q's widened by tol, and whose arc turned by up to `turn` reaches q's arc.
   template <class F>
   void visit(const FeatureExtent& q, double tol, double turn, F&& f) {
-    if (lo_.empty()) return;
-    const double a = q.zlo - tol, b = q.zhi + tol;
-    const std::size_t first = start_[bucket(a - reach_)], last = start_[bucket(b) + 1];
-    const bool q_full = q.arc.full;
-    const double qlo = q_full ? 0.0 : wrapped(q.arc.lo), qspan = q_full ? 0.0 : q.arc.span;
-    const double rlo = q.rlo - tol, rhi = q.rhi + tol;
-    if (pass_.size() < last - first) pass_.resize(last - first);
-    const double *lo = lo_.data(), *hi = hi_.data(), *r0 = rlo_.data(), *r1 = rhi_.data();
-    const double *alo = alo_.data(), *aspan = aspan_.data();
-    double* pass = pass_.data();
-    for (std::size_t i = first; i < last; ++i) {
-      // Angular: the moving arc [alo, alo + aspan + turn] meets the settled [qlo, qlo + qspan].
-      double ahead = qlo - alo[i];
-      ahead += ahead < 0.0 ? 2.0 * std::numbers::pi : 0.0;
-      double behind = alo[i] - qlo;
-      behind += behind < 0.0 ? 2.0 * std::numbers::pi : 0.0;
-      const bool angular = q_full | (ahead <= aspan[i] + turn) | (behind <= qspan);
-      pass[i - first] = (lo[i] <= b) & (hi[i] >= a) & (r0[i] <= rhi) & (r1[i] >= rlo) & angular ? 1.0 : 0.0;
-    }
+    std::size_t first, last;
+    if (!test(q, tol, turn, first, last)) return;
+    const double* pass = pass_.data();
     for (std::size_t i = first; i < last; ++i)
       if (pass[i - first] != 0.0) f(item_[i]);
   }
 
  private:
-  static double wrapped(double angle) {  // into [0, 2 pi)
+  // The entries a query must look at, [first, last), and the tests' verdicts on them in pass_.
+  bool test(const FeatureExtent& q, double tol, double turn, std::size_t& first, std::size_t& last) {
+    if (lo_.empty()) return false;
+    const double a = q.zlo - tol, b = q.zhi + tol;
+    first = start_[bucket(a - reach_)];
+    last = start_[bucket(b) + 1];
+    const bool q_full = q.arc.full;
+    const double qlo = q_full ? 0.0 : wrapped(q.arc.lo), qspan = q_full ? 0.0 : q.arc.span;
+    if (pass_.size() < last - first) pass_.resize(last - first);
+    scan(first, last, a, b, q.rlo - tol, q.rhi + tol, q_full ? 1.0 : 0.0, qlo, qspan, turn);
+    return true;
+  }
+
+  // The three tests over entries [first, last) into pass_, as 0/1 doubles so that GCC
+  // vectorises the loop (the restrict-qualified parameters tell it the arrays do not overlap).
+  void scan(std::size_t first, std::size_t last, double a, double b, double rlo, double rhi, double q_full,
+            double qlo, double qspan, double turn) {
+    (isa_ == kern::Isa::avx2 ? scan_avx2 : scan_baseline)(lo_.data() + first, hi_.data() + first, rlo_.data() + first, rhi_.data() + first,
+              alo_.data() + first, aspan_.data() + first, pass_.data(), last - first, a, b, rlo, rhi, q_full, qlo,
+              qspan, turn);
+  }
+  S3D_LOOP_BODY static void scan_loop(const double* __restrict lo, const double* __restrict hi, const double* __restrict r0,
+                        const double* __restrict r1, const double* __restrict alo, const double* __restrict aspan,
+                        double* __restrict pass, std::size_t n, double a, double b, double rlo, double rhi,
+                        double q_full, double qlo, double qspan, double turn) {
     constexpr double two_pi = 2.0 * std::numbers::pi;
-    double a = std::fmod(angle, two_pi);
-    if (a < 0.0) a += two_pi;
-    return a >= two_pi ? 0.0 : a;
+    for (std::size_t i = 0; i < n; ++i) {
+      // Angular: the moving arc [alo, alo + aspan + turn] meets the settled [qlo, qlo + qspan].
+      double ahead = qlo - alo[i];
+      ahead += ahead < 0.0 ? two_pi : 0.0;
+      double behind = alo[i] - qlo;
+      behind += behind < 0.0 ? two_pi : 0.0;
+      const double angular = std::max(std::max(q_full, ahead <= aspan[i] + turn ? 1.0 : 0.0), behind <= qspan ? 1.0 : 0.0);
+      const double axial = (lo[i] <= b ? 1.0 : 0.0) * (hi[i] >= a ? 1.0 : 0.0);
+      const double radial = (r0[i] <= rhi ? 1.0 : 0.0) * (r1[i] >= rlo ? 1.0 : 0.0);
+      pass[i] = angular * axial * radial;
+    }
+  }
+
+#define S3D_SCAN_PARAMS                                                                                          \
+  const double *__restrict lo, const double *__restrict hi, const double *__restrict r0,                       \
+      const double *__restrict r1, const double *__restrict alo, const double *__restrict aspan,               \
+      double *__restrict pass, std::size_t n, double a, double b, double rlo, double rhi, double q_full, double qlo, \
+      double qspan, double turn
+#define S3D_SCAN_ARGS lo, hi, r0, r1, alo, aspan, pass, n, a, b, rlo, rhi, q_full, qlo, qspan, turn
+  static void scan_baseline(S3D_SCAN_PARAMS) { scan_loop(S3D_SCAN_ARGS); }
+  S3D_TARGET_AVX2 static void scan_avx2(S3D_SCAN_PARAMS) { scan_loop(S3D_SCAN_ARGS); }
+#undef S3D_SCAN_PARAMS
+#undef S3D_SCAN_ARGS
+
+  // Into [0, 2 pi), for angles within a couple of turns of it (atan2 values and arc ends near
+  // them): a few conditional adds instead of fmod.
+  static double wrapped(double angle) {
+    constexpr double two_pi = 2.0 * std::numbers::pi;
+    while (angle < 0.0) angle += two_pi;
+    while (angle >= two_pi) angle -= two_pi;
+    return angle;
   }
   std::size_t bucket(double z) const {
     const double x = std::floor((z - zmin_) * inv_width_);
@@ -105,6 +144,7 @@ class AxialIndex {
   std::vector<std::size_t> fill_;
   std::size_t buckets_ = 1;
   double zmin_ = 0.0, inv_width_ = 0.0, reach_ = 0.0;
+  kern::Isa isa_ = kern::Isa::baseline;
 };
 
 inline void AxialIndex::build() {

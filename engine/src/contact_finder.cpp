@@ -107,7 +107,7 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
       sb.grow(a);
       sb.grow(b);
       sb.grow(d);
-      if (!sb.overlaps(reach)) continue;
+      if (!sb.overlaps(region)) continue;
       const Aabb sbt = sb.expanded(tol_);
       const Vec3 sn = store_.normal(g, st);
       for (const std::uint32_t mt : near_) {

@@ -7,6 +7,7 @@
 #include "kernels/rotation_batch.h"
 #include "kernels/rotation_contact.h"
 #include "kernels/tolerances.h"
+#include "kernel_choice.h"
 
 namespace s3d {
 namespace {
@@ -62,7 +63,8 @@ double point_box_distance(Vec3 p, const Aabb& b) {
 }  // namespace
 
 RotationSweep::RotationSweep(GridView& view, const Boundary& boundary, KernelVariant kernels)
-    : view_(view), store_(view.store()), boundary_(boundary), kernels_(kernels) {
+    : view_(view), store_(view.store()), boundary_(boundary), batched_(is_batched(kernels)), isa_(isa_of(kernels)) {
+  for (AxialIndex* index : {&vertex_index_, &tri_index_, &edge_index_}) index->set_isa(isa_);
   vertex_stamp_.assign(store_.vertices_per_grain(), 0);
   edge_stamp_.assign(store_.topology().edges.size(), 0);
   mvertex_stamp_.assign(store_.vertices_per_grain(), 0);
@@ -240,8 +242,8 @@ void RotationSweep::flush(double& best, bool& found) {
     if (block.empty()) return;
     const std::size_t n = block.padded();
     const kern::PointTriangleLanes lanes = lanes12(block);
-    if (kernels_ == KernelVariant::batched) {
-      const kern::BatchFirst first = kern::rotation_point_triangle_first(lanes, n, sense, best, block.keep);
+    if (batched_) {
+      const kern::BatchFirst first = kern::rotation_point_triangle_first(lanes, n, sense, best, block.keep, isa_);
       for (std::size_t i = 0; i < n; ++i) stats_.exact_pairs += block.keep[i] != 0.0;
       take(first.angle);
     } else {
@@ -263,8 +265,8 @@ void RotationSweep::flush(double& best, bool& found) {
     const auto& c = block.column;
     const kern::EdgeEdgeLanes lanes{c[0], c[1], c[2],  c[3],  c[4],  c[5],  c[6], c[7],
                                     c[8], c[9], c[10], c[11], c[12], c[13], c[14]};
-    if (kernels_ == KernelVariant::batched) {
-      const kern::BatchFirst first = kern::rotation_edge_edge_first(lanes, n, 1.0, best, block.keep);
+    if (batched_) {
+      const kern::BatchFirst first = kern::rotation_edge_edge_first(lanes, n, 1.0, best, block.keep, isa_);
       for (std::size_t i = 0; i < n; ++i) stats_.exact_pairs += block.keep[i] != 0.0;
       take(first.angle);
     } else {

@@ -110,7 +110,8 @@ class RotationSweep {
   GridView& view_;
   const SettledStore& store_;
   Boundary boundary_;
-  KernelVariant kernels_;
+  bool batched_;
+  kern::Isa isa_;
   SweepStats stats_;
 
   // Stage 1: the moving grain in the frame; leading features with their axial (z), radial and

@@ -18,6 +18,7 @@
 #include "grain_library.h"
 #include "grain_stream.h"
 #include "grid_view.h"
+#include "kernels/simd_isa.h"
 #include "pack_conversion.h"
 #include "pathway.h"
 #include "ray_index.h"
@@ -210,6 +211,20 @@ class Run final : public SettlingClient {
 };
 
 }  // namespace
+
+const char* kernel_variant_name(KernelVariant v) {
+  switch (v) {
+    case KernelVariant::batched: return "batched";
+    case KernelVariant::batched_sse2: return "batched-sse2";
+    case KernelVariant::batched_avx2: return "batched-avx2";
+    case KernelVariant::reference: return "reference";
+  }
+  return "?";
+}
+
+bool kernel_variant_supported(KernelVariant v) {
+  return v != KernelVariant::batched_avx2 || kern::cpu_has_avx2();
+}
 
 Pack run_scene(const Scene& input, const RunOptions& options) {
   const auto start = Clock::now();

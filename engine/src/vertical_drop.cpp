@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kernel_choice.h"
 #include "kernels/tolerances.h"
 #include "kernels/vertical_edge_edge.h"
 #include "kernels/vertical_point_triangle.h"
@@ -13,7 +14,7 @@ using kern::kFacingNormalY;
 using kern::kNoShift;
 
 VerticalDrop::VerticalDrop(GridView& view, const RayIndex* rays, double floor_y, KernelVariant kernels)
-    : view_(view), store_(view.store()), rays_(rays), floor_y_(floor_y), kernels_(kernels) {
+    : view_(view), store_(view.store()), rays_(rays), floor_y_(floor_y), kernels_(kernels), isa_(isa_of(kernels)) {
   vertex_stamp_.assign(store_.vertices_per_grain(), 0);
   edge_stamp_.assign(store_.topology().edges.size(), 0);
 }
@@ -167,8 +168,8 @@ bool VerticalDrop::edges_approach(Vec3 m10, Vec3 n10, Vec3 outward) {
 
 // One point against n triangles into out_: the batched kernel, or the scalar reference per pair.
 void VerticalDrop::point_triangle(Vec3 p, const kern::TriangleSoA& tri, std::size_t n) {
-  if (kernels_ == KernelVariant::batched) {
-    kern::vertical_point_triangle_batch(p, tri, n, out_.data());
+  if (is_batched(kernels_)) {
+    kern::vertical_point_triangle_batch(p, tri, n, out_.data(), isa_);
     return;
   }
   for (std::size_t i = 0; i < n; ++i)
@@ -222,8 +223,8 @@ void VerticalDrop::evaluate(double cap, double& best, std::uint32_t id, DropResu
                                se_[3].data(), se_[4].data(), se_[5].data()};
     out_.resize(ne);
     for (const auto& [m0, m1] : fall_edges_) {
-      if (kernels_ == KernelVariant::batched) {
-        kern::vertical_edge_edge_batch(m0, m1, seg, ne, out_.data());
+      if (is_batched(kernels_)) {
+        kern::vertical_edge_edge_batch(m0, m1, seg, ne, out_.data(), isa_);
       } else {
         for (std::size_t i = 0; i < ne; ++i)
           out_[i] = kern::vertical_edge_edge(m0, m1, {seg.x0[i], seg.y0[i], seg.z0[i]}, {seg.x1[i], seg.y1[i], seg.z1[i]}).shift;

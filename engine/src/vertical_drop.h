@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "falling_grain.h"
+#include "kernels/simd_isa.h"
 #include "kernels/vertical_point_triangle.h"
 #include "grid_view.h"
 #include "ray_index.h"
@@ -68,6 +69,7 @@ class VerticalDrop {
   const RayIndex* rays_;
   double floor_y_;
   KernelVariant kernels_;
+  kern::Isa isa_;
   DropStats stats_;
 
   // Falling grain features facing down, in the drop frame (world x and z, y relative to CG).

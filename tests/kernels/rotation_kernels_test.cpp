@@ -1592,17 +1592,26 @@ double scalar_angle(const TestLanes<15>& l, std::size_t i, double sense, double 
   return rotation_edge_edge(l.at(0, i), l.at(3, i), l.at(6, i), l.at(9, i), l.at(12, i), sense, max_angle).angle;
 }
 
+// The instruction sets this CPU runs: the batched loops are compiled for each (simd_isa.h), and
+// each must give the scalar kernel's answers.
+std::vector<s3d::kern::Isa> isas() {
+  std::vector<s3d::kern::Isa> v{s3d::kern::Isa::baseline};
+  if (s3d::kern::cpu_has_avx2()) v.push_back(s3d::kern::Isa::avx2);
+  return v;
+}
+s3d::kern::Isa g_isa = s3d::kern::Isa::baseline;  // the one under test
+
 void run_batch(const TestLanes<12>& l, std::size_t n, double sense, double max_angle, double* angle, double* keep) {
-  s3d::kern::rotation_point_triangle_batch(view(l), n, sense, max_angle, angle, keep);
+  s3d::kern::rotation_point_triangle_batch(view(l), n, sense, max_angle, angle, keep, g_isa);
 }
 void run_batch(const TestLanes<15>& l, std::size_t n, double sense, double max_angle, double* angle, double* keep) {
-  s3d::kern::rotation_edge_edge_batch(view(l), n, sense, max_angle, angle, keep);
+  s3d::kern::rotation_edge_edge_batch(view(l), n, sense, max_angle, angle, keep, g_isa);
 }
 s3d::kern::BatchFirst run_first(const TestLanes<12>& l, std::size_t n, double sense, double max_angle, double* keep) {
-  return s3d::kern::rotation_point_triangle_first(view(l), n, sense, max_angle, keep);
+  return s3d::kern::rotation_point_triangle_first(view(l), n, sense, max_angle, keep, g_isa);
 }
 s3d::kern::BatchFirst run_first(const TestLanes<15>& l, std::size_t n, double sense, double max_angle, double* keep) {
-  return s3d::kern::rotation_edge_edge_first(view(l), n, sense, max_angle, keep);
+  return s3d::kern::rotation_edge_edge_first(view(l), n, sense, max_angle, keep, g_isa);
 }
 
 struct BatchStats {
@@ -1694,8 +1703,11 @@ TEST(RotationBatch, PointTriangleEqualsScalarOnTheCampaignCases) {
     max_angles.push_back(in.max_angle);
   }
   BatchStats st;
-  check_blocks(lanes, senses, max_angles, st, "point-triangle");
-  check_blocks(moved, senses, max_angles, st, "point-triangle (nudged)");
+  for (const s3d::kern::Isa isa : isas()) {
+    g_isa = isa;
+    check_blocks(lanes, senses, max_angles, st, "point-triangle");
+    check_blocks(moved, senses, max_angles, st, "point-triangle (nudged)");
+  }
   report_batch("point-triangle campaign", st);
   EXPECT_EQ(st.mismatches, 0);
   // The comparison means something only if there are hits to drop and misses to filter.
@@ -1717,8 +1729,11 @@ TEST(RotationBatch, EdgeEdgeEqualsScalarOnTheCampaignCases) {
     max_angles.push_back(in.max_angle);
   }
   BatchStats st;
-  check_blocks(lanes, senses, max_angles, st, "edge-edge");
-  check_blocks(moved, senses, max_angles, st, "edge-edge (nudged)");
+  for (const s3d::kern::Isa isa : isas()) {
+    g_isa = isa;
+    check_blocks(lanes, senses, max_angles, st, "edge-edge");
+    check_blocks(moved, senses, max_angles, st, "edge-edge (nudged)");
+  }
   report_batch("edge-edge campaign", st);
   EXPECT_EQ(st.mismatches, 0);
   EXPECT_GE(st.hits, st.lanes / 10);
@@ -1754,8 +1769,11 @@ TEST(RotationBatch, EqualsScalarOnTheHandBuiltCases) {
           block.push({in.p, in.n0, in.n1, in.n2});
         }
         block.push({p, n0, n1, n2});  // the case again, in the tail
-        check_block(block, sense, c.max_angle, st, c.name);
-        check_block(block, sense, kTwoPi, st, c.name);
+        for (const s3d::kern::Isa isa : isas()) {
+          g_isa = isa;
+          check_block(block, sense, c.max_angle, st, c.name);
+          check_block(block, sense, kTwoPi, st, c.name);
+        }
       }
   for (const EdgeCase& c : edge_cases())
     for (const Scaling& sc : kScalings)
@@ -1779,8 +1797,11 @@ TEST(RotationBatch, EqualsScalarOnTheHandBuiltCases) {
           block.push({in.m0, in.m1, in.n0, in.n1, in.bn});
         }
         block.push({m0, m1, n0, n1, bn});
-        check_block(block, sense, c.max_angle, st, c.name);
-        check_block(block, sense, kTwoPi, st, c.name);
+        for (const s3d::kern::Isa isa : isas()) {
+          g_isa = isa;
+          check_block(block, sense, c.max_angle, st, c.name);
+          check_block(block, sense, kTwoPi, st, c.name);
+        }
       }
   report_batch("hand-built cases", st);
   EXPECT_EQ(st.mismatches, 0);
@@ -1795,8 +1816,10 @@ TEST(RotationBatch, ZeroLanesAreInert) {
     ee.push({{}, {}, {}, {}, {}});
   }
   double keep[8], angle[8];
+  for (const s3d::kern::Isa isa : isas())
   for (const double sense : {1.0, -1.0})
     for (const double max_angle : {1e-9, 1.0, kPi, kTwoPi}) {
+      g_isa = isa;
       run_batch(pt, 8, sense, max_angle, angle, keep);
       for (int i = 0; i < 8; ++i) {
         EXPECT_EQ(keep[i], 0.0);

@@ -849,6 +849,13 @@ struct TriangleColumns {
   }
 };
 
+// The instruction sets this CPU runs the batched loops on.
+std::vector<s3d::kern::Isa> batch_isas() {
+  std::vector<s3d::kern::Isa> v{s3d::kern::Isa::baseline};
+  if (s3d::kern::cpu_has_avx2()) v.push_back(s3d::kern::Isa::avx2);
+  return v;
+}
+
 TEST(VerticalPointTriangle, BatchMatchesScalarBitwise) {
   Rng rng(0xba7c4ULL);
   long lanes = 0, hit_lanes = 0, mismatches = 0;
@@ -883,9 +890,11 @@ TEST(VerticalPointTriangle, BatchMatchesScalarBitwise) {
       }
       cols.push(a, b, c);
     }
+    // Each instruction set the batched loop is compiled for (kernels/simd_isa.h).
+    for (const s3d::kern::Isa isa : batch_isas()) {
     std::vector<double> out(static_cast<std::size_t>(n) + 1, 12345.0);  // last: overrun guard
     s3d::kern::vertical_point_triangle_batch(p, cols.view(), static_cast<std::size_t>(n),
-                                             out.data());
+                                             out.data(), isa);
     EXPECT_EQ(out[n], 12345.0) << "batch wrote past its end";
     for (int i = 0; i < n; ++i) {
       const Vec3 a{cols.x0[i], cols.y0[i], cols.z0[i]}, b{cols.x1[i], cols.y1[i], cols.z1[i]},
@@ -898,6 +907,7 @@ TEST(VerticalPointTriangle, BatchMatchesScalarBitwise) {
                       << " for p=" << describe(p) << " n0=" << describe(a) << " n1=" << describe(b)
                       << " n2=" << describe(c);
       }
+    }
     }
   }
   std::printf("[ batch    ] point-triangle lanes %ld, hit lanes %ld\n", lanes, hit_lanes);
@@ -955,9 +965,10 @@ TEST(VerticalEdgeEdge, BatchMatchesScalarBitwise) {
       }
       cols.push(a, b);
     }
+    for (const s3d::kern::Isa isa : batch_isas()) {
     std::vector<double> out(static_cast<std::size_t>(n) + 1, 12345.0);
     s3d::kern::vertical_edge_edge_batch(m0, m1, cols.view(), static_cast<std::size_t>(n),
-                                        out.data());
+                                        out.data(), isa);
     EXPECT_EQ(out[n], 12345.0) << "batch wrote past its end";
     for (int i = 0; i < n; ++i) {
       const Vec3 a{cols.x0[i], cols.y0[i], cols.z0[i]}, b{cols.x1[i], cols.y1[i], cols.z1[i]};
@@ -969,6 +980,7 @@ TEST(VerticalEdgeEdge, BatchMatchesScalarBitwise) {
                       << " for m0=" << describe(m0) << " m1=" << describe(m1)
                       << " n0=" << describe(a) << " n1=" << describe(b);
       }
+    }
     }
   }
   std::printf("[ batch    ] edge-edge lanes %ld, hit lanes %ld\n", lanes, hit_lanes);

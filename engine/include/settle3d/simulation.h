@@ -19,9 +19,15 @@ struct Progress {
 };
 
 // Which form of the contact kernels a run uses (docs/performance.md): the batched kernels over
-// fixed-width blocks of feature pairs (the default, fastest), or the scalar reference kernels one
-// pair at a time. Every variant gives the same pack, byte for byte; they differ only in speed.
-enum class KernelVariant { batched, reference };
+// fixed-width blocks of feature pairs, vectorised for the widest instruction set the CPU has
+// (the default, fastest) or for a chosen one, or the scalar reference kernels one pair at a time.
+// Every variant gives the same pack, byte for byte; they differ only in speed.
+enum class KernelVariant { batched, batched_sse2, batched_avx2, reference };
+
+// The variant's name on the command line ("batched", "batched-sse2", "batched-avx2",
+// "reference"), and whether this CPU can run it.
+const char* kernel_variant_name(KernelVariant v);
+bool kernel_variant_supported(KernelVariant v);
 
 struct RunOptions {
   std::optional<std::uint64_t> seed;        // overrides [run] seed

@@ -1,0 +1,20 @@
+// What a KernelVariant (settle3d/simulation.h) means for the stages that run kernels: batched or
+// scalar, and for the batched ones the instruction set of their vectorised loops.
+#pragma once
+
+#include "kernels/simd_isa.h"
+#include "settle3d/simulation.h"
+
+namespace s3d {
+
+inline bool is_batched(KernelVariant v) { return v != KernelVariant::reference; }
+
+inline kern::Isa isa_of(KernelVariant v) {
+  switch (v) {
+    case KernelVariant::batched: return kern::best_isa();
+    case KernelVariant::batched_avx2: return kern::Isa::avx2;
+    default: return kern::Isa::baseline;
+  }
+}
+
+}  // namespace s3d
