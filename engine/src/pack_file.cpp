@@ -1,6 +1,7 @@
 #include "settle3d/pack_file.h"
 
 #include <bit>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -81,22 +82,8 @@ class Reader {
   std::size_t n_, at_ = 0;
 };
 
-}  // namespace
-
-void write_pack_file(const Pack& pack, const std::filesystem::path& path) {
-  Writer w;
-  w.str(pack.scene.text);
-  w.str(pack.scene.source.string());
-  w.u64(pack.scene.seed);
-  w.u64(pack.scene.max_grains);
-  const RunStats& st = pack.stats;
-  for (std::uint64_t v : {st.grains_generated, st.removed_sliding, st.removed_jammed, st.forced_stops,
-                          st.translations, st.rotations, st.drop_pairs, st.sweeps, st.sweep_pairs, st.resettled})
-    w.u64(v);
-  w.f64(st.elapsed_s);
-  w.u32(static_cast<std::uint32_t>(st.threads));
-  w.u32(st.above_in_a_row);
-  w.str(st.stop_reason);
+// Parts 4-6 of the payload: the topology, the grains' records and their vertices.
+void write_geometry(Writer& w, const Pack& pack) {
   w.u32(pack.vertices_per_grain);
   w.u64(pack.triangles.size());
   for (const auto& t : pack.triangles)
@@ -114,6 +101,37 @@ void write_pack_file(const Pack& pack, const std::filesystem::path& path) {
   }
   w.u64(pack.vertices.size());
   for (double v : pack.vertices) w.f64(v);
+}
+
+}  // namespace
+
+std::uint64_t pack_hash(const Pack& pack) {
+  Writer w;
+  write_geometry(w, pack);
+  return fnv1a(w.bytes().data(), w.bytes().size());
+}
+
+std::string pack_hash_hex(const Pack& pack) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(pack_hash(pack)));
+  return buf;
+}
+
+void write_pack_file(const Pack& pack, const std::filesystem::path& path) {
+  Writer w;
+  w.str(pack.scene.text);
+  w.str(pack.scene.source.string());
+  w.u64(pack.scene.seed);
+  w.u64(pack.scene.max_grains);
+  const RunStats& st = pack.stats;
+  for (std::uint64_t v : {st.grains_generated, st.removed_sliding, st.removed_jammed, st.forced_stops,
+                          st.translations, st.rotations, st.drop_pairs, st.sweeps, st.sweep_pairs, st.resettled})
+    w.u64(v);
+  w.f64(st.elapsed_s);
+  w.u32(static_cast<std::uint32_t>(st.threads));
+  w.u32(st.above_in_a_row);
+  w.str(st.stop_reason);
+  write_geometry(w, pack);
 
   std::string file(kMagic, 8);
   Writer h;

@@ -3,6 +3,7 @@
 #include "atomic_file.h"
 #include "json_writer.h"
 #include "settle3d/exports.h"
+#include "settle3d/pack_file.h"
 #include "settle3d/version.h"
 
 namespace s3d {
@@ -30,6 +31,7 @@ void report_members(JsonWriter& j, const Pack& pack, const PackAnalysis& a) {
   j.key("settle3d_version").value(kVersion);
   j.key("scene").value(scene.source.string());
   j.key("seed").value(ull(scene.seed));
+  j.key("pack_hash").value(pack_hash_hex(pack));
   j.key("box_mm").begin_array();
   for (double v : scene.box_size) j.value(v);
   j.end_array();
@@ -154,7 +156,7 @@ std::string summary(const Pack& pack, const PackAnalysis& a) {
                 "grain volume %.4g mm3 of %.4g mm3, inner surface %.4g mm2\n"
                 "porosity total %.2f %%, effective %.2f %% (0.4 um film)\n"
                 "sorting P75/P25 %.3f (paper eq. 9), sqrt(Q3/Q1) %.3f (Trask)\n"
-                "%.2f s, %.0f grains/s, %d thread(s)\n",
+                "%.2f s, %.0f grains/s, %d thread(s); pack hash %s\n",
                 a.grains_in_box, a.grains_settled, (unsigned long long)pack.stats.grains_generated,
                 (unsigned long long)pack.stats.removed_sliding,
                 (unsigned long long)pack.stats.removed_jammed,
@@ -163,7 +165,7 @@ std::string summary(const Pack& pack, const PackAnalysis& a) {
                 100.0 * a.porosity_total, 100.0 * a.porosity_effective,
                 a.sorting.paper_p75_over_p25, a.sorting.trask_sqrt_q3_over_q1, pack.stats.elapsed_s,
                 pack.stats.elapsed_s > 0 ? double(a.grains_settled) / pack.stats.elapsed_s : 0.0,
-                pack.stats.threads);
+                pack.stats.threads, pack_hash_hex(pack).c_str());
   return buf;
 }
 

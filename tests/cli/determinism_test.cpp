@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "kernels/simd_isa.h"
 #include "tests/cli/cli_runner.h"
 
 namespace s3d::test {
@@ -79,6 +80,53 @@ TEST(Determinism, PeriodicRotationPackIdenticalWithOneAndTwoThreads) {
   const std::string text = read_text(std::string(SETTLE3D_SCENES) + "/quartz_medium_tr.toml") +
                            "\n[boundaries]\nsides = \"periodic\"\n";
   expect_same_pack_with_1_and_2_threads("periodic_tr.toml", "--seed 5", text);
+}
+
+// One golden hash per scene (pack_hash in report.json: the grains' records and vertices), the
+// same for 1, 2, 3 and 7 threads and every kernel variant. The hashes are those of the packs that
+// commit 1086245 built (before the batched rotation path and the barrier-free scheduler), so
+// they also prove that the speed work changed no pack. A change to the physics changes them on
+// purpose; then they are updated with the reason in the commit. (They hold for Debian 12's libm:
+// another libm may round atan2 or acos differently.)
+struct Golden {
+  const char* scene;
+  const char* extra;
+  const char* hash;
+  const char* text_suffix;  // appended to the scene file, or null
+};
+
+std::string report_hash(const std::string& json) {
+  const std::string key = "\"pack_hash\": \"";
+  const std::size_t at = json.find(key);
+  return at == std::string::npos ? "" : json.substr(at + key.size(), 16);
+}
+
+TEST(Determinism, GoldenPackHashAcrossThreadsAndKernelVariants) {
+  const Golden cases[] = {
+      {"quartz_fine_medium_t.toml", "--seed 3", "207510c2b1f3dd23", nullptr},
+      {"quartz_medium_tr.toml", "--seed 2", "a563be477ae9428c", nullptr},
+      {"quartz_medium_trs.toml", "--seed 5", "2cee9ae94780578a", "\n[boundaries]\nsides = \"periodic\"\n"},
+  };
+  std::vector<std::string> variants = {"--threads 1", "--threads 2", "--threads 3", "--threads 7",
+                                       "--threads 2 --kernels reference", "--threads 3 --kernels batched-sse2"};
+  if (s3d::kern::cpu_has_avx2()) variants.push_back("--threads 2 --kernels batched-avx2");
+  for (const Golden& g : cases) {
+    ScratchDir dir(std::string("golden_") + g.scene);
+    std::string scene = std::string(SETTLE3D_SCENES) + "/" + g.scene;
+    if (g.text_suffix) {
+      scene = (dir / "scene.toml").string();
+      write_text(scene, read_text(std::string(SETTLE3D_SCENES) + "/" + g.scene) + g.text_suffix);
+    }
+    for (std::size_t v = 0; v < variants.size(); ++v) {
+      std::string name = "variant_";
+      name += std::to_string(v);
+      const auto out = dir / name;
+      const CommandResult r = run_settle3d(
+          "run '" + scene + "' -o '" + out.string() + "' --quiet " + variants[v] + " " + g.extra, dir.path());
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      EXPECT_EQ(report_hash(read_text(out / "report.json")), g.hash) << g.scene << " " << g.extra << " " << variants[v];
+    }
+  }
 }
 
 }  // namespace

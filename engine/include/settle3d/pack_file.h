@@ -22,4 +22,11 @@ void write_pack_file(const Pack& pack, const std::filesystem::path& path);
 // data.
 Pack read_pack_file(const std::filesystem::path& path);
 
+// A fingerprint of the pack's contents: FNV-1a 64 over the bytes pack.s3d stores for the topology,
+// the grains' records and their vertices (not the run's counters, timings or scene text). Two
+// runs built the same pack exactly when their hashes agree; report.json and the benchmarks print
+// it as 16 hex digits.
+std::uint64_t pack_hash(const Pack& pack);
+std::string pack_hash_hex(const Pack& pack);
+
 }  // namespace s3d
