@@ -1,12 +1,17 @@
 find_package(benchmark REQUIRED)
 
+# What every benchmark prints beside its figures: the build it measures.
+set(SETTLE3D_BUILD_INFO "${CMAKE_BUILD_TYPE}, ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
+
 # Kernel micro-benchmarks: ns per feature pair, scalar vs batched.
 add_executable(kernel_bench kernel_bench.cpp)
 target_link_libraries(kernel_bench PRIVATE settle3d_kernels benchmark::benchmark)
 target_compile_options(kernel_bench PRIVATE ${SETTLE3D_WARNINGS} ${SETTLE3D_FP_FLAGS})
+target_compile_definitions(kernel_bench PRIVATE SETTLE3D_BUILD_INFO="${SETTLE3D_BUILD_INFO}")
 
 # Whole runs through the public API: grains per second, sweeping the accuracy knobs.
 add_executable(run_bench run_bench.cpp)
 target_link_libraries(run_bench PRIVATE settle3d_engine benchmark::benchmark)
 target_compile_options(run_bench PRIVATE ${SETTLE3D_WARNINGS} ${SETTLE3D_FP_FLAGS})
-target_compile_definitions(run_bench PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")
+target_compile_definitions(run_bench PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes"
+                                             SETTLE3D_BUILD_INFO="${SETTLE3D_BUILD_INFO}")
