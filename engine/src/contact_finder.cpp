@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "kernel_choice.h"
+#include "kernels/box_overlap.h"
 #include "kernels/proximity.h"
 #include "kernels/tolerances.h"
 
@@ -19,8 +21,8 @@ Aabb intersection(const Aabb& a, const Aabb& b) {
 
 }  // namespace
 
-ContactFinder::ContactFinder(GridView& view, const Boundary& boundary)
-    : view_(view), store_(view.store()), boundary_(boundary) {}
+ContactFinder::ContactFinder(GridView& view, const Boundary& boundary, KernelVariant kernels)
+    : view_(view), store_(view.store()), boundary_(boundary), batched_(is_batched(kernels)), isa_(isa_of(kernels)) {}
 
 void ContactFinder::add(ContactSet& raw, Vec3 point, Vec3 normal, ContactKind kind,
                         std::uint32_t other, bool normal_moves) const {
@@ -87,12 +89,21 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
   const std::uint32_t per = store_.triangles_per_patch();
   const std::uint32_t patches = store_.patches_per_grain();
   near_.clear();
+  for (auto& column : near_box_) column.clear();
   for (std::uint32_t mp = 0; mp < patches; ++mp) {
     if (!patch_box_[mp].overlaps(region)) continue;
-    for (std::uint32_t mt = mp * per; mt < (mp + 1) * per; ++mt)
-      if (tri_box_[mt].overlaps(region)) near_.push_back(mt);
+    for (std::uint32_t mt = mp * per; mt < (mp + 1) * per; ++mt) {
+      const Aabb& b = tri_box_[mt];
+      if (!b.overlaps(region)) continue;
+      near_.push_back(mt);
+      for (const auto& [column, value] : {std::pair{0, b.lo.x}, {1, b.lo.y}, {2, b.lo.z}, {3, b.hi.x}, {4, b.hi.y}, {5, b.hi.z}})
+        near_box_[column].push_back(value);
+    }
   }
   if (near_.empty()) return;
+  const kern::BoxColumns near_boxes{near_box_[0].data(), near_box_[1].data(), near_box_[2].data(),
+                                    near_box_[3].data(), near_box_[4].data(), near_box_[5].data()};
+  near_hit_.resize(near_.size());
   ++stats_.visited_grains;
   const double tol2 = tol_ * tol_;
   const double bound = 2.0 * tol_;
@@ -110,8 +121,17 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
       if (!sb.overlaps(region)) continue;
       const Aabb sbt = sb.expanded(tol_);
       const Vec3 sn = store_.normal(g, st);
-      for (const std::uint32_t mt : near_) {
-        if (!tri_box_[mt].overlaps(sb)) continue;
+      // The moving triangles whose boxes meet this one, in ascending order (the order of the
+      // contacts): batched box tests, or one by one with the reference kernels.
+      if (batched_) {
+        const double lo[3] = {sb.lo.x, sb.lo.y, sb.lo.z}, hi[3] = {sb.hi.x, sb.hi.y, sb.hi.z};
+        kern::boxes_overlapping(near_boxes, near_.size(), lo, hi, near_hit_.data(), isa_);
+      } else {
+        for (std::size_t i = 0; i < near_.size(); ++i) near_hit_[i] = tri_box_[near_[i]].overlaps(sb) ? 1.0 : 0.0;
+      }
+      for (std::size_t ni = 0; ni < near_.size(); ++ni) {
+        if (near_hit_[ni] == 0.0) continue;
+        const std::uint32_t mt = near_[ni];
         const Triangle& mtri = topo.triangles[mt];
         const Vec3 ma = world_[mtri.v[0]], mb = world_[mtri.v[1]], mc = world_[mtri.v[2]];
         ++stats_.bounded_pairs;

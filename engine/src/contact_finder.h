@@ -16,6 +16,8 @@
 #include "contact.h"
 #include "falling_grain.h"
 #include "grid_view.h"
+#include "kernels/simd_isa.h"
+#include "settle3d/simulation.h"
 #include "settled_store.h"
 
 namespace s3d {
@@ -29,7 +31,7 @@ struct ContactSearchStats {
 
 class ContactFinder {
  public:
-  ContactFinder(GridView& view, const Boundary& boundary);
+  ContactFinder(GridView& view, const Boundary& boundary, KernelVariant kernels = KernelVariant::batched);
 
   // Contacts within kContactRelTol x the grain's sieve diameter, in a deterministic order, and
   // the feature pairs behind them.
@@ -55,6 +57,10 @@ class ContactFinder {
   std::vector<Aabb> tri_box_, patch_box_;
   std::vector<CandidateGrain> candidates_;
   std::vector<std::uint32_t> near_;  // moving triangles in the overlap with the settled grain
+  std::vector<double> near_box_[6];   // their boxes, lo x y z then hi x y z
+  std::vector<double> near_hit_;      // which meet the settled triangle at hand
+  bool batched_;
+  kern::Isa isa_;
   std::vector<Vec3> settled_;
   ContactSet raw_;
   std::vector<Vec3> normal_sum_;

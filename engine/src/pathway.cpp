@@ -52,7 +52,7 @@ Pathway::Pathway(const Scene& scene, GridView& view, VerticalDrop& drop,
                  std::optional<std::uint64_t> trace_grain, KernelVariant kernels)
     : scene_(scene), boundary_(Boundary::of(scene)), drop_(drop), trace_grain_(trace_grain) {
   if (scene.rotation) {
-    finder_.emplace(view, boundary_);
+    finder_.emplace(view, boundary_, kernels);
     sweep_.emplace(view, boundary_, kernels);
   }
 }
