@@ -194,7 +194,6 @@ S3D_LOOP_BODY void edge_edge_filter_loop(const double* __restrict lm0x, const do
                                   double* __restrict out, std::size_t n, double sense, double max_angle) {
   const double bounded = mask(max_angle < std::numbers::pi);
   const double cos_max = std::cos(bounded != 0.0 ? max_angle : 0.0);
-  const double limit = cos_max - kEdgeAngleMargin, limit2 = limit * limit, limit_positive = mask(limit >= 0.0);
   for (std::size_t i = 0; i < n; ++i) {
     const double m0x = lm0x[i], m0y = lm0y[i], m0z = lm0z[i];
     const double m1x = lm1x[i], m1y = lm1y[i], m1z = lm1z[i];
@@ -240,21 +239,16 @@ S3D_LOOP_BODY void edge_edge_filter_loop(const double* __restrict lm0x, const do
       const double cx = n0x + tc * n10x, cy = n0y + tc * n10y;
       const double rm2 = mx * mx + my * my, rc2 = cx * cx + cy * cy;
       const double near_axis = std::max(mask(rm2 < kNearAxisRel2 * lm2), mask(rc2 < kNearAxisRel2 * ln2));
-      // Sine and cosine of the angle from m to c, times w = |m| |c|, compared in squares (no
-      // square root): behind is sin < -k w; past max_angle is cos < c w, c = cos_max - k.
-      const double w2 = rm2 * rc2;
+      // Sine and cosine of the angle from m to c, times |m| |c|.
+      const double w = std::sqrt(rm2 * rc2);
       const double sin_t = sense * (mx * cy - my * cx), cos_t = mx * cx + my * cy;
-      const double behind = mask(sin_t < 0.0) * mask(sin_t * sin_t > kEdgeAngleMargin * kEdgeAngleMargin * w2);
-      const double below = mask(cos_t < 0.0), steep = mask(cos_t * cos_t > limit2 * w2);
-      const double past = limit_positive * std::max(below, 1.0 - steep) + (1.0 - limit_positive) * below * steep;
-      const double outside = bounded * std::max(behind, past);
+      const double outside =
+          bounded * std::max(mask(sin_t < -kEdgeAngleMargin * w), mask(cos_t < (cos_max - kEdgeAngleMargin) * w));
       return in_range * std::max(near_axis, 1.0 - outside);
     };
     // (An OR of three masks as 1 - product: std::max of them makes GCC 12 crash when vectorising.)
     const double special = 1.0 - (1.0 - planar) * (1.0 - linear) * (1.0 - tangent);
-    // The roots q / qa and qc / q with one division.
-    const double inv_qq = 1.0 / (qa * q);
-    const double any = std::max(special, std::max(candidate(q * q * inv_qq), candidate(qc * qa * inv_qq)));
+    const double any = std::max(special, std::max(candidate(q / qa), candidate(qc / q)));
     out[i] = sized * (1.0 - apart) * (1.0 - no_meeting) * any;
   }
 }

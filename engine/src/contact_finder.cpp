@@ -10,6 +10,9 @@
 namespace s3d {
 namespace {
 
+// Below this many moving triangles near a settled grain the box tests run one by one.
+constexpr std::size_t kBatchedBoxes = 24;
+
 bool inside(Vec3 p, const Aabb& b) {
   return p.x >= b.lo.x && p.x <= b.hi.x && p.y >= b.lo.y && p.y <= b.hi.y && p.z >= b.lo.z && p.z <= b.hi.z;
 }
@@ -107,13 +110,27 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
   ++stats_.visited_grains;
   const double tol2 = tol_ * tol_;
   const double bound = 2.0 * tol_;
-  settled_.resize(store_.vertices_per_grain());
-  for (std::uint32_t i = 0; i < store_.vertices_per_grain(); ++i) settled_[i] = store_.vertex(g, i) + o;
+  // The settled grain's vertices (at its periodic image) as they are needed.
+  if (settled_.size() != store_.vertices_per_grain()) {
+    settled_.resize(store_.vertices_per_grain());
+    settled_stamp_.assign(store_.vertices_per_grain(), 0);
+  }
+  if (++stamp_ == 0) {
+    std::fill(settled_stamp_.begin(), settled_stamp_.end(), 0);
+    stamp_ = 1;
+  }
+  auto vertex = [&](std::uint32_t i) {
+    if (settled_stamp_[i] != stamp_) {
+      settled_stamp_[i] = stamp_;
+      settled_[i] = store_.vertex(g, i) + o;
+    }
+    return settled_[i];
+  };
   for (std::uint32_t p = 0; p < patches; ++p) {
     if (!store_.patch_bounds(g, p).translated(o).overlaps(region)) continue;
     for (std::uint32_t st = p * per; st < (p + 1) * per; ++st) {
       const Triangle& tri = topo.triangles[st];
-      const Vec3 a = settled_[tri.v[0]], b = settled_[tri.v[1]], d = settled_[tri.v[2]];
+      const Vec3 a = vertex(tri.v[0]), b = vertex(tri.v[1]), d = vertex(tri.v[2]);
       Aabb sb;
       sb.grow(a);
       sb.grow(b);
@@ -122,8 +139,9 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
       const Aabb sbt = sb.expanded(tol_);
       const Vec3 sn = store_.normal(g, st);
       // The moving triangles whose boxes meet this one, in ascending order (the order of the
-      // contacts): batched box tests, or one by one with the reference kernels.
-      if (batched_) {
+      // contacts): batched box tests, or one by one with the reference kernels and for short
+      // lists (where the batch's set-up costs more than it saves).
+      if (batched_ && near_.size() >= kBatchedBoxes) {
         const double lo[3] = {sb.lo.x, sb.lo.y, sb.lo.z}, hi[3] = {sb.hi.x, sb.hi.y, sb.hi.z};
         kern::boxes_overlapping(near_boxes, near_.size(), lo, hi, near_hit_.data(), isa_);
       } else {

@@ -61,7 +61,9 @@ class ContactFinder {
   std::vector<double> near_hit_;      // which meet the settled triangle at hand
   bool batched_;
   kern::Isa isa_;
-  std::vector<Vec3> settled_;
+  std::vector<Vec3> settled_;  // the settled grain's vertices in hand, valid where stamped
+  std::vector<std::uint32_t> settled_stamp_;
+  std::uint32_t stamp_ = 0;
   ContactSet raw_;
   std::vector<Vec3> normal_sum_;
 };
