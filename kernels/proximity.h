@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 
+#include "kernels/tolerances.h"
 #include "kernels/vec3.h"
 
 namespace s3d::kern {
@@ -101,7 +102,7 @@ inline ClosestSegments closest_points_segments(Vec3 p0, Vec3 p1, Vec3 q0, Vec3 q
       const double den = a * e - b * b;  // >= 0; ~0 for parallel segments
       // Parallel (den tiny relative to a e): any s works; take s = 0 and let the clamping below
       // find the matching t, then refine s for that t.
-      s = den > 1e-14 * a * e ? std::clamp((b * f - c * e) / den, 0.0, 1.0) : 0.0;
+      s = den > kSegmentParallelRel * a * e ? std::clamp((b * f - c * e) / den, 0.0, 1.0) : 0.0;
       t = (b * s + f) / e;
       if (t < 0.0) {
         t = 0.0;

@@ -60,20 +60,19 @@ struct BatchFirst {
 
 namespace batch_detail {
 
-// Margins of pass 1 (dimensionless). The trig-free estimates differ from the scalar kernel's
-// values by ~1e-13 relative where they are used (docs/kernels.md); these are six orders above.
-inline constexpr double kBaryMargin = 1e-6;       // barycentric / segment parameters
-inline constexpr double kAngleMargin = 1e-6;      // sine and cosine of the turning angle
-inline constexpr double kEdgeAngleMargin = 1e-5;  // the same for edge-edge meetings
-inline constexpr double kMissBand = 1e-6;         // a miss must be this clear (relative)
-inline constexpr double kTangentBand = 1e-6;      // 1 - |cos alpha| below this: near-tangent, kept
-inline constexpr double kRootConditioning = 1e-10;  // discriminant below this x its terms: kept
-inline constexpr double kSliverRel = 1e-10;       // triangle height^2 below this x rho^2: kept
-inline constexpr double kParallelBand = 2e-20;    // |N_xy|^2 / |N|^2 below this: kept (scalar: 1e-20)
-inline constexpr double kFlatBand = 4e-20;        // (dz / length)^2 below this: kept (scalar: 1e-20)
-inline constexpr double kLinearBand = 1e-10;      // |A| / size^2 below this: kept (scalar: 1e-12)
-inline constexpr double kAxialGapRel = 1e-12;     // (axial gap / size)^2 above this: apart (1e-6)
-inline constexpr double kNearAxisRel2 = 1e-2;     // (radius / edge length)^2 below this: kept
+// Margins of pass 1: kernels/tolerances.h (kBatch*).
+inline constexpr double kBaryMargin = kBatchBaryMargin;
+inline constexpr double kAngleMargin = kBatchAngleMargin;
+inline constexpr double kEdgeAngleMargin = kBatchEdgeAngleMargin;
+inline constexpr double kMissBand = kBatchMissBand;
+inline constexpr double kTangentBand = kBatchTangentBand;
+inline constexpr double kRootConditioning = kBatchRootConditioning;
+inline constexpr double kSliverRel = kBatchSliverRel;
+inline constexpr double kParallelBand = kBatchParallelBand;
+inline constexpr double kFlatBand = kBatchFlatBand;
+inline constexpr double kLinearBand = kBatchLinearBand;
+inline constexpr double kAxialGapRel = kBatchAxialGapRel;
+inline constexpr double kNearAxisRel2 = kBatchNearAxisRel2;
 
 inline double mask(bool c) { return c ? 1.0 : 0.0; }
 

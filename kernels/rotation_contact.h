@@ -168,7 +168,8 @@ inline RotationHit rotation_edge_edge(Vec3 m0, Vec3 m1, Vec3 n0, Vec3 n1, Vec3 b
     const Vec3 m = m0 + s * m10, c = n0 + t * n10;
     const double rm = radius_xy(m), rc = radius_xy(c);
     if (!(rm > len_tol)) return;  // on the axis: it does not move (the pivot itself)
-    if (std::fabs(rm - rc) > 1e3 * len_tol || std::fabs(m.z - c.z) > 1e3 * len_tol) return;
+    if (std::fabs(rm - rc) > kMeetingSlackFactor * len_tol || std::fabs(m.z - c.z) > kMeetingSlackFactor * len_tol)
+      return;
     const double theta = detail::sweep_angle(std::atan2(m.y, m.x), std::atan2(c.y, c.x), sense);
     if (theta > max_angle || theta >= best.angle) return;
     // Contact normal: across both edges (moving edge in its pose at theta), pointing out of the

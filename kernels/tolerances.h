@@ -65,5 +65,63 @@ inline constexpr double kAngleSlack = 1e-9;
 // with an approach sine of ~1.5e-8; 1e-7 classes those as grazes. A true entry that shallow
 // dips into the surface by at most rho x (1e-7)^2 / 2 ~ 5e-15 x rho before leaving it again.
 inline constexpr double kApproachSine = 1e-7;
+// The edge-edge kernel accepts a meeting of the moving and the fixed point when their distances
+// from the axis and their axial coordinates agree within this many kParallelSine lengths (of the
+// configuration's scale): the roots of the radius quadratic are polished, but a meeting that
+// exists is never refused for the last digits.
+inline constexpr double kMeetingSlackFactor = 1e3;
+
+// Closest points of two segments (proximity.h): below this, relative to |d1|^2 |d2|^2, the
+// segments count as parallel (the determinant of the normal equations cancels).
+inline constexpr double kSegmentParallelRel = 1e-14;
+
+// Rotation sweep (rotation_sweep.cpp), all relative to the moving grain's sieve diameter or
+// dimensionless. Features this close to the axis have no reliable angle about it: their arc
+// counts as full (never prunes).
+inline constexpr double kNearAxisRel = 1e-6;
+// A CG this close to the axis (horizontally in the frame) has no direction for the frame's x.
+inline constexpr double kFrameRadialRel = 1e-12;
+// Angular arcs are compared with this much slack (rad): they only prune, the kernels decide.
+inline constexpr double kArcSlack = 1e-6;
+// Slack of the sweep's angle bound, relative to the distances from the pivot involved: the
+// edge-edge kernel accepts a meeting up to kMeetingSlackFactor x kParallelSine = 1e-7 of them
+// apart; 1e-6 covers it tenfold.
+inline constexpr double kBoundSlackRel = 1e-6;
+
+// Pathway (pathway.cpp). Lengths relative to the grain's sieve diameter; directions as the size
+// of a unit vector's component.
+// A horizontal offset of the CG from a contact, or a hinge between two contacts, shorter than
+// this is none: apex on apex, or one touching spot.
+inline constexpr double kBalanceRel = 1e-9;
+// A unit normal's horizontal part below this is none: a level surface, no slope to tip along.
+inline constexpr double kLevelRel = 1e-9;
+// A motion must lower the CG at more than this of its rate's scale to count as going down.
+inline constexpr double kDescentRel = 1e-9;
+// The torque about a hinge (the CG's descent rate there) below this, relative to the lever, is
+// none: the CG lies in the vertical plane through the axis.
+inline constexpr double kTorqueRel = 1e-12;
+// A constrained pivot's axis is turned this far (as a sine) to the separating side of each
+// contact, so that none is left grazing.
+inline constexpr double kPivotMargin = 1e-3;
+// Creep: over every kCreepWindow moves the CG must come down by kCreepRel of the grain size, or
+// the grain is stuck (turning by tiny angles between the contacts of a face it leans on).
+inline constexpr unsigned kCreepWindow = 64;
+inline constexpr double kCreepRel = 1e-2;
+
+// Batched rotation filters (rotation_batch.h). The trig-free estimates differ from the scalar
+// kernels' values by ~1e-13 relative where they are used (docs/kernels.md); the margins are six
+// orders above.
+inline constexpr double kBatchBaryMargin = 1e-6;       // barycentric / segment parameters
+inline constexpr double kBatchAngleMargin = 1e-6;      // sine and cosine of the turning angle
+inline constexpr double kBatchEdgeAngleMargin = 1e-5;  // the same for edge-edge meetings
+inline constexpr double kBatchMissBand = 1e-6;         // a miss must be this clear (relative)
+inline constexpr double kBatchTangentBand = 1e-6;      // 1 - |cos alpha| below this: near-tangent, kept
+inline constexpr double kBatchRootConditioning = 1e-10;  // discriminant below this x its terms: kept
+inline constexpr double kBatchSliverRel = 1e-10;       // triangle height^2 below this x rho^2: kept
+inline constexpr double kBatchParallelBand = 2e-20;    // |N_xy|^2 / |N|^2 below this: kept (scalar: 1e-20)
+inline constexpr double kBatchFlatBand = 4e-20;        // (dz / length)^2 below this: kept (scalar: 1e-20)
+inline constexpr double kBatchLinearBand = 1e-10;      // |A| / size^2 below this: kept (scalar: 1e-12)
+inline constexpr double kBatchAxialGapRel = 1e-12;     // (axial gap / size)^2 above this: apart (1e-6)
+inline constexpr double kBatchNearAxisRel2 = 1e-2;     // (radius / edge length)^2 below this: kept
 
 }  // namespace s3d::kern

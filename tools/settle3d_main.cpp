@@ -94,7 +94,10 @@ int cmd_run(const RunArgs& args) {
     if (args.kernels == s3d::kernel_variant_name(v)) options.kernels = v;
   if (!s3d::kernel_variant_supported(options.kernels))
     throw s3d::InputError("run: --kernels " + args.kernels + ": this CPU has no AVX2 (use batched or batched-sse2)");
-  if (args.trace_grain >= 0) options.trace_grain = static_cast<std::uint64_t>(args.trace_grain);
+  if (args.trace_grain >= 0) {
+    options.trace_grain = static_cast<std::uint64_t>(args.trace_grain);
+    options.trace = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  }
   options.stop = &g_stop;
   const bool progress = !args.quiet && ::isatty(STDERR_FILENO);
   if (progress) {

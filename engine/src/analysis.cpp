@@ -8,6 +8,8 @@
 
 #include "box_clip.h"
 #include "geometry.h"
+#include "kernels/periodic_images.h"
+#include "scene_box.h"
 
 namespace s3d {
 
@@ -45,16 +47,15 @@ SortingCoefficients sorting_coefficients(std::vector<std::pair<double, double>> 
 PackAnalysis analyze(const Pack& pack) {
   PackAnalysis a;
   const Scene& scene = pack.scene;
-  Aabb box;
-  box.lo = {scene.box_origin[0], scene.box_origin[1], scene.box_origin[2]};
-  box.hi = box.lo + Vec3{scene.box_size[0], scene.box_size[1], scene.box_size[2]};
+  const Aabb box = scene_box(scene);
   a.bulk_volume_mm3 = scene.box_size[0] * scene.box_size[1] * scene.box_size[2];
   a.grains_settled = pack.grains.size();
 
   const std::size_t n = pack.grains.size();
   a.grain_volume_in_box.assign(n, 0.0);
   a.grain_area_in_box.assign(n, 0.0);
-  const bool periodic = scene.sides == SidesMode::periodic;
+  const kern::PeriodicImages images =
+      kern::periodic_images(scene.box_size[0], scene.box_size[2], scene.sides == SidesMode::periodic);
   // Per grain in parallel, each into its own slot; sums are taken in id order afterwards, so the
   // figures are the same bit for bit with any thread count.
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const tbb::blocked_range<std::size_t>& r) {
@@ -67,14 +68,10 @@ PackAnalysis analyze(const Pack& pack) {
       double volume = 0.0, area = 0.0;
       // Periodic sides: a grain that crosses a side also lies in the box at its image, so the box
       // is measured against the grain shifted by one box length either way.
-      const int span = periodic ? 1 : 0;
-      for (int di = -span; di <= span; ++di) {
-        for (int dk = -span; dk <= span; ++dk) {
-          const Vec3 shift{di * scene.box_size[0], 0.0, dk * scene.box_size[2]};
-          const InsideMeasure m = measure_inside_box(verts, pack.triangles, box.translated(-shift));
-          volume += m.volume;
-          area += m.area;
-        }
+      for (int k = 0; k < images.count; ++k) {
+        const InsideMeasure m = measure_inside_box(verts, pack.triangles, box.translated(-images.shift[k]));
+        volume += m.volume;
+        area += m.area;
       }
       a.grain_volume_in_box[g] = volume;
       a.grain_area_in_box[g] = area;

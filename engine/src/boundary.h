@@ -3,6 +3,7 @@
 #pragma once
 
 #include "geometry.h"
+#include "scene_box.h"
 #include "settle3d/scene.h"
 
 namespace s3d {
@@ -14,8 +15,7 @@ struct Boundary {
 
   static Boundary of(const Scene& scene) {
     Boundary b;
-    b.box.lo = {scene.box_origin[0], scene.box_origin[1], scene.box_origin[2]};
-    b.box.hi = b.box.lo + Vec3{scene.box_size[0], scene.box_size[1], scene.box_size[2]};
+    b.box = scene_box(scene);
     b.floor = scene.floor;
     b.sides = scene.sides;
     return b;

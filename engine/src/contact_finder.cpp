@@ -4,6 +4,7 @@
 
 #include "kernel_choice.h"
 #include "kernels/box_overlap.h"
+#include "kernels/edge_normal.h"
 #include "kernels/proximity.h"
 #include "kernels/tolerances.h"
 
@@ -205,10 +206,7 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
             // Normal across both edges, out of the settled solid (as the drop's post-selection).
             const Vec3 outward = store_.normal(g, se.tri[0]) + store_.normal(g, se.tri[1]);
             const Vec3 s10 = s1 - s0;
-            Vec3 n = kern::cross(m1 - m0, s10);
-            if (!(kern::norm(n) > kern::kParallelSine * kern::norm(m1 - m0) * kern::norm(s10)))
-              n = outward - (kern::dot(outward, s10) / kern::norm2(s10)) * s10;
-            if (kern::dot(n, outward) < 0.0) n = -1.0 * n;
+            const Vec3 n = kern::edge_contact_normal(m1 - m0, s10, outward, kern::norm(m1 - m0), kern::norm(s10));
             add(raw_, 0.5 * (cs.on_first + cs.on_second), n, ContactKind::grain, g, false);
             pairs.push_back({PairKind::edge_edge, me.v[0], me.v[1], s0, s1, outward});
           }

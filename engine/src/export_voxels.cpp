@@ -55,6 +55,7 @@
 #include <vector>
 
 #include "atomic_file.h"
+#include "kernels/periodic_images.h"
 #include "settle3d/errors.h"
 #include "settle3d/exports.h"
 #include "text_format.h"
@@ -252,7 +253,8 @@ Images voxelise(const Pack& pack, const VoxelOptions& options, const Grid& grid)
 
   // Grains and the images that can reach the grid.
   std::vector<Instance> instances;
-  const int span = scene.sides == SidesMode::periodic ? 1 : 0;
+  const kern::PeriodicImages images =
+      kern::periodic_images(scene.box_size[0], scene.box_size[2], scene.sides == SidesMode::periodic);
   for (std::size_t g = 0; g < pack.grains.size(); ++g) {
     double lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
     for (std::uint32_t i = 0; i < pack.vertices_per_grain; ++i) {
@@ -260,13 +262,11 @@ Images voxelise(const Pack& pack, const VoxelOptions& options, const Grid& grid)
       for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
     }
     if (hi[1] < ys.front() - half || lo[1] > ys.back() + half) continue;
-    for (int di = -span; di <= span; ++di) {
-      for (int dk = -span; dk <= span; ++dk) {
-        const double dx = di * scene.box_size[0], dz = dk * scene.box_size[2];
-        if (hi[0] + dx < xs.front() - half || lo[0] + dx > xs.back() + half) continue;
-        if (hi[2] + dz < zs.front() - half || lo[2] + dz > zs.back() + half) continue;
-        instances.push_back({static_cast<std::uint32_t>(g), dx, dz});
-      }
+    for (int k = 0; k < images.count; ++k) {
+      const double dx = images.shift[k].x, dz = images.shift[k].z;
+      if (hi[0] + dx < xs.front() - half || lo[0] + dx > xs.back() + half) continue;
+      if (hi[2] + dz < zs.front() - half || lo[2] + dz > zs.back() + half) continue;
+      instances.push_back({static_cast<std::uint32_t>(g), dx, dz});
     }
   }
 

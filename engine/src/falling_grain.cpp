@@ -9,13 +9,13 @@ FallingGrain::FallingGrain(const GrainSpec& spec, const Topology& topology)
 
 void FallingGrain::set_pose(const Eigen::Quaterniond& orientation, Vec3 cg) {
   orientation_ = orientation.normalized();
-  rotation_ = Rotation::from_quaternion(orientation_);
+  const Rotation rotation = Rotation::from_quaternion(orientation_);
   cg_ = cg;
   const auto& proto = spec_->prototype.vertices;
   offsets_.resize(proto.size());
   offset_bounds_ = Aabb{};
   for (std::size_t i = 0; i < proto.size(); ++i) {
-    offsets_[i] = rotation_.apply(proto[i]);
+    offsets_[i] = rotation.apply(proto[i]);
     offset_bounds_.grow(offsets_[i]);
   }
   normals_.resize(topology_->triangles.size());

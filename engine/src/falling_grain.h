@@ -28,7 +28,6 @@ class FallingGrain {
   void set_cg(Vec3 cg) { cg_ = cg; }
 
   const Eigen::Quaterniond& orientation() const { return orientation_; }
-  const Rotation& rotation() const { return rotation_; }
   Vec3 cg() const { return cg_; }
   bool placed() const { return cg_.y != kUnplaced; }
 
@@ -45,7 +44,6 @@ class FallingGrain {
   const GrainSpec* spec_;
   const Topology* topology_;
   Eigen::Quaterniond orientation_;
-  Rotation rotation_;
   Vec3 cg_{0.0, kUnplaced, 0.0};
   std::vector<Vec3> offsets_;
   std::vector<Vec3> normals_;

@@ -4,6 +4,8 @@
 #include <cassert>
 #include <cmath>
 
+#include "kernels/periodic_images.h"
+
 namespace s3d {
 
 FiniteVolumeGrid::FiniteVolumeGrid(Vec3 origin, Vec3 size, double height, double cell_size,
@@ -63,14 +65,13 @@ void FiniteVolumeGrid::query(const Aabb& q, const SettledStore& store, std::vect
   } else {
     // Images one box length over in x and z; only those whose box can meet q are searched.
     const double r = store.largest_radius();
-    for (int di = -1; di <= 1; ++di) {
-      for (int dk = -1; dk <= 1; ++dk) {
-        const Vec3 offset{di * size_.x, 0.0, dk * size_.z};
-        const Aabb local = q.translated(-offset).expanded(r);
-        if (local.hi.x < origin_.x - r || local.lo.x > origin_.x + size_.x + r) continue;
-        if (local.hi.z < origin_.z - r || local.lo.z > origin_.z + size_.z + r) continue;
-        query_image(q, offset, store, out, limit);
-      }
+    const kern::PeriodicImages images = kern::periodic_images(size_.x, size_.z, true);
+    for (int k = 0; k < images.count; ++k) {
+      const Vec3 offset = images.shift[k];
+      const Aabb local = q.translated(-offset).expanded(r);
+      if (local.hi.x < origin_.x - r || local.lo.x > origin_.x + size_.x + r) continue;
+      if (local.hi.z < origin_.z - r || local.lo.z > origin_.z + size_.z + r) continue;
+      query_image(q, offset, store, out, limit);
     }
   }
   std::sort(out.begin() + first, out.end(), [](const CandidateGrain& a, const CandidateGrain& b) {

@@ -16,8 +16,6 @@ GrainLibrary::GrainLibrary(const Scene& scene) {
     // Volume of the unit template (sieve diameter = intermediate extent) for expected masses.
     const MeshProperties unit = compute_properties(shape.vertices, topology);
     const double unit_volume = unit.volume / std::pow(shape.intermediate_extent, 3);
-    double radius = 0.0;
-    for (const Vec3& v : shape.vertices) radius = std::max(radius, kern::norm(v - unit.centroid));
     for (std::uint32_t f = 0; f < kind.fractions.size(); ++f) {
       const SizeFraction& fr = kind.fractions[f];
       GrainClass c;
@@ -32,7 +30,6 @@ GrainLibrary::GrainLibrary(const Scene& scene) {
       c.mean_mass_g = grain_mass_g(unit_volume * mean_d3, kind.density);
       classes.push_back(c);
       const double scale = b / shape.intermediate_extent * (1.0 + kind.morphology.roughness);
-      largest_bounding_radius = std::max(largest_bounding_radius, scale * radius);
       largest_diameter = std::max(largest_diameter, scale * shape.max_diameter);
       smallest_sieve = std::min(smallest_sieve, a);
     }

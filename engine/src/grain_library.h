@@ -23,7 +23,6 @@ struct GrainLibrary {
   Topology topology;
   std::vector<ShapeTemplate> shapes;  // per kind
   std::vector<GrainClass> classes;
-  double largest_bounding_radius = 0.0;  // over all classes, mm (for search radii)
   double largest_diameter = 0.0;         // mm
   double smallest_sieve = 0.0;           // mm
 

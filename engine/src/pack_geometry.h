@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "geometry.h"
+#include "kernels/periodic_images.h"
+#include "scene_box.h"
 #include "settle3d/pack.h"
 
 namespace s3d {
@@ -15,21 +17,14 @@ inline void grain_vertices(const Pack& pack, std::size_t g, std::vector<Vec3>& o
   for (std::uint32_t i = 0; i < pack.vertices_per_grain; ++i) out[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
 }
 
-inline Aabb pack_box(const Scene& scene) {
-  Aabb b;
-  b.lo = {scene.box_origin[0], scene.box_origin[1], scene.box_origin[2]};
-  b.hi = b.lo + Vec3{scene.box_size[0], scene.box_size[1], scene.box_size[2]};
-  return b;
-}
+inline Aabb pack_box(const Scene& scene) { return scene_box(scene); }
 
 // Shifts under which a stored grain also lies in the box: with periodic sides one box length
 // either way in x and z (a grain is stored at the image whose CG is inside), else none.
 inline std::vector<Vec3> image_shifts(const Scene& scene) {
-  if (scene.sides != SidesMode::periodic) return {Vec3{}};
-  std::vector<Vec3> out;
-  for (int di = -1; di <= 1; ++di)
-    for (int dk = -1; dk <= 1; ++dk) out.push_back({di * scene.box_size[0], 0.0, dk * scene.box_size[2]});
-  return out;
+  const kern::PeriodicImages images =
+      kern::periodic_images(scene.box_size[0], scene.box_size[2], scene.sides == SidesMode::periodic);
+  return {images.shift, images.shift + images.count};
 }
 
 }  // namespace s3d

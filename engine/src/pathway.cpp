@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <numbers>
 
+#include "kernels/edge_normal.h"
 #include "kernels/tolerances.h"
 #include "support_polygon.h"
 
@@ -39,6 +41,32 @@ TrigY turning_y(Vec3 v, Vec3 a) {
   return {par.y, perp.y, kern::cross(a, v).y};
 }
 
+// Where a turn about `axis` must stop at the latest: the CG at the bottom of its circle (beyond
+// it the turn would raise the CG; u: the CG relative to a point of the axis, across the axis).
+double bottom_of_circle(Vec3 u, Vec3 axis) {
+  const TrigY cgy = turning_y(u, axis);
+  const double angle = first_crossing(cgy.yc, cgy.ys, -std::sqrt(cgy.yc * cgy.yc + cgy.ys * cgy.ys));
+  return std::isfinite(angle) ? angle : kPi;
+}
+
+// A support whose normal belongs to the grain (a settled vertex on one of its faces) turns with
+// it; past horizontal it cannot push (docs/pathway.md): the angle at which its normal's y reaches
+// -kReleaseNormalY, or +inf. A support that does not bear now (a side contact) never limits.
+double release_angle(const Contact& c, Vec3 axis) {
+  if (!c.normal_moves) return std::numeric_limits<double>::infinity();
+  const TrigY ny = turning_y(c.normal, axis);
+  if (!(ny.y0 + ny.yc > kern::kReleaseNormalY)) return std::numeric_limits<double>::infinity();
+  return first_crossing(ny.yc, ny.ys, -kern::kReleaseNormalY - ny.y0);
+}
+
+// An unstable balance with no slope to go by (apex on apex on a level surface, a ridge across a
+// level axis) tips in a direction fixed by the grain's index: the golden angle apart from grain
+// to grain, never a random draw (the same pack whatever the thread count).
+Vec3 golden_direction(std::uint64_t index) {
+  const double angle = 2.399963229728653 * static_cast<double>(index);  // golden angle, rad
+  return {std::cos(angle), 0.0, std::sin(angle)};
+}
+
 }  // namespace
 
 void turn_grain(FallingGrain& grain, const RotationAxis& axis, double angle) {
@@ -70,14 +98,11 @@ bool Pathway::pivot_motion(const FallingGrain& grain, const Contact& c, Motion& 
   const double size = grain.spec().prototype.sieve_diameter;
   Vec3 r = grain.cg() - c.point;
   r.y = 0.0;
-  if (!(kern::norm(r) > 1e-9 * size)) {
+  if (!(kern::norm(r) > kern::kBalanceRel * size)) {
     // CG straight above the contact (apex on apex): an unstable balance. The grain tips the way
     // the surface under it slopes; on a level surface, a direction fixed by the grain's index.
     r = {c.normal.x, 0.0, c.normal.z};
-    if (!(kern::norm(r) > 1e-9)) {
-      const double angle = 2.399963229728653 * static_cast<double>(grain.spec().index);  // golden angle
-      r = {std::cos(angle), 0.0, std::sin(angle)};
-    }
+    if (!(kern::norm(r) > kern::kLevelRel)) r = golden_direction(grain.spec().index);
   }
   m.axis.origin = c.point;
   m.axis.direction = kern::normalized(Vec3{r.z, 0.0, -r.x});  // y x r: turning lowers the CG
@@ -91,16 +116,7 @@ void Pathway::finish_pivot(const FallingGrain& grain, const Contact& c, Motion& 
   const Vec3 ua = u - kern::dot(u, m.axis.direction) * m.axis.direction;
   m.lever = kern::norm(ua);
   m.descent = -kern::cross(m.axis.direction, ua).y;
-  // Lowest point of the CG's circle.
-  const TrigY cgy = turning_y(ua, m.axis.direction);
-  m.max_angle = first_crossing(cgy.yc, cgy.ys, -std::sqrt(cgy.yc * cgy.yc + cgy.ys * cgy.ys));
-  if (!std::isfinite(m.max_angle)) m.max_angle = kPi;
-  // A support whose normal belongs to the grain turns with it; past horizontal it cannot push.
-  if (c.normal_moves) {
-    const TrigY ny = turning_y(c.normal, m.axis.direction);
-    if (ny.y0 + ny.yc > kern::kReleaseNormalY)  // bears now; a side contact never did
-      m.max_angle = std::min(m.max_angle, first_crossing(ny.yc, ny.ys, -kern::kReleaseNormalY - ny.y0));
-  }
+  m.max_angle = std::min(bottom_of_circle(ua, m.axis.direction), release_angle(c, m.axis.direction));
 }
 
 // Turning about the axis must move every touching feature pair apart, not into each other. Each
@@ -133,10 +149,7 @@ bool Pathway::separates(const FallingGrain& grain, const Motion& m) const {
       case TouchingPair::Kind::edge_edge: {
         const Vec3 a = turned(grain.vertex(p.m0)), b = turned(grain.vertex(p.m1));
         const Vec3 e = p.s1 - p.s0;
-        Vec3 d = kern::cross(b - a, e);
-        if (!(kern::norm(d) > kern::kParallelSine * kern::norm(b - a) * kern::norm(e)))
-          d = p.n - (kern::dot(p.n, e) / kern::norm2(e)) * e;
-        if (kern::dot(d, p.n) < 0.0) d = -1.0 * d;
+        const Vec3 d = kern::edge_contact_normal(b - a, e, p.n, kern::norm(b - a), kern::norm(e));
         gap = kern::dot(kern::normalized(d), a - (p.s0 - o));
         break;
       }
@@ -157,21 +170,20 @@ bool Pathway::constrained_pivot(const FallingGrain& grain, std::size_t i, Motion
   Vec3 a = kern::normalized(-1.0 * g);
   // Project out pushing directions, keeping a margin on the separating side so that no contact
   // is left grazing (separates() probes the result).
-  constexpr double kMargin = 1e-3;
   for (int pass = 0; pass < 3; ++pass) {
     for (const Contact& c : contacts_) {
       const Vec3 h = kern::cross(c.point - p.point, c.normal);
       const double hn = kern::norm(h);
       if (!(hn > kern::kContactMergeRel * size)) continue;  // on the axis through p
       const double ah = kern::dot(a, h);
-      if (ah < kMargin * hn) a += ((kMargin * hn - ah) / (hn * hn)) * h;
+      if (ah < kern::kPivotMargin * hn) a += ((kern::kPivotMargin * hn - ah) / (hn * hn)) * h;
     }
     a = kern::normalized(a);
   }
   if (!(kern::norm(a) > 0.0)) return false;
   m.axis.origin = p.point;
   m.axis.direction = a;
-  if (!(kern::dot(m.axis.direction, g) < -1e-9 * kern::norm(g)) || !separates(grain, m)) return false;
+  if (!(kern::dot(m.axis.direction, g) < -kern::kDescentRel * kern::norm(g)) || !separates(grain, m)) return false;
   finish_pivot(grain, p, m);
   return m.lever > 0.0;
 }
@@ -180,7 +192,7 @@ bool Pathway::constrained_pivot(const FallingGrain& grain, std::size_t i, Motion
 bool Pathway::hinge_motion(const FallingGrain& grain, const Contact& c1, const Contact& c2, Motion& m) const {
   const double size = grain.spec().prototype.sieve_diameter;
   Vec3 a = c2.point - c1.point;
-  if (!(kern::norm(a) > 1e-9 * size)) return false;
+  if (!(kern::norm(a) > kern::kBalanceRel * size)) return false;
   a = kern::normalized(a);
   const Vec3 u0 = grain.cg() - c1.point;
   const Vec3 foot = c1.point + kern::dot(u0, a) * a;
@@ -190,7 +202,7 @@ bool Pathway::hinge_motion(const FallingGrain& grain, const Contact& c1, const C
     a = -1.0 * a;
     descent = -descent;
   }
-  if (!(descent < -1e-12 * kern::norm(u))) {
+  if (!(descent < -kern::kTorqueRel * kern::norm(u))) {
     // No torque about this axis: the CG lies in the vertical plane through it. Below the axis
     // the grain would hang (it cannot, for convex grains on supports that push up); above it, it
     // is balanced on a ridge, an unstable balance like apex on apex: it tips the way the
@@ -200,11 +212,10 @@ bool Pathway::hinge_motion(const FallingGrain& grain, const Contact& c1, const C
     Vec3 w = c1.normal + c2.normal;
     w.y = 0.0;
     w -= kern::dot(w, a) * a;
-    if (!(kern::norm(w) > 1e-9)) {
-      const double angle = 2.399963229728653 * static_cast<double>(grain.spec().index);  // golden angle
-      w = Vec3{std::cos(angle), 0.0, std::sin(angle)};
+    if (!(kern::norm(w) > kern::kLevelRel)) {
+      w = golden_direction(grain.spec().index);
       w -= kern::dot(w, a) * a;
-      if (!(kern::norm(w) > 1e-9)) return false;  // a vertical axis: the grain spins, it does not tip
+      if (!(kern::norm(w) > kern::kLevelRel)) return false;  // a vertical axis: the grain spins, it does not tip
     }
     if (kern::dot(kern::cross(a, u), w) < 0.0) a = -1.0 * a;
     descent = 0.0;
@@ -213,15 +224,7 @@ bool Pathway::hinge_motion(const FallingGrain& grain, const Contact& c1, const C
   m.axis.direction = a;
   m.lever = kern::norm(u);
   m.descent = -descent;
-  const TrigY cgy = turning_y(u, a);
-  m.max_angle = first_crossing(cgy.yc, cgy.ys, -std::sqrt(cgy.yc * cgy.yc + cgy.ys * cgy.ys));
-  if (!std::isfinite(m.max_angle)) m.max_angle = kPi;
-  for (const Contact* c : {&c1, &c2}) {
-    if (!c->normal_moves) continue;
-    const TrigY ny = turning_y(c->normal, a);
-    if (ny.y0 + ny.yc > kern::kReleaseNormalY)  // bears now; a side contact never did
-      m.max_angle = std::min(m.max_angle, first_crossing(ny.yc, ny.ys, -kern::kReleaseNormalY - ny.y0));
-  }
+  m.max_angle = std::min({bottom_of_circle(u, a), release_angle(c1, a), release_angle(c2, a)});
   // For a tilted axis the CG's projection moves along the edge as the grain turns; once it
   // passes an end, that end would have to pull: the hinge becomes a pivot (next decision).
   const double ex = c2.point.x - c1.point.x, ez = c2.point.z - c1.point.z;
@@ -249,9 +252,9 @@ double Pathway::free_angle(const FallingGrain& grain, const Motion& m) {
   const SweepResult hit = sweep_->sweep(grain, m.axis, m.max_angle, contacts_);
   const double angle = std::min(hit.angle, m.max_angle);
   if (trace_)
-    std::fprintf(stderr, "  turn about %.9g %.9g %.9g dir %.6f %.6f %.6f, up to %.6g rad, lever %.4g mm: contact at %.6g rad (kind %d, other %u)\n",
-                 m.axis.origin.x, m.axis.origin.y, m.axis.origin.z, m.axis.direction.x, m.axis.direction.y,
-                 m.axis.direction.z, m.max_angle, m.lever, hit.angle, int(hit.kind), hit.other);
+    trace("  turn about %.9g %.9g %.9g dir %.6f %.6f %.6f, up to %.6g rad, lever %.4g mm: contact at %.6g rad (kind %d, other %u)",
+          m.axis.origin.x, m.axis.origin.y, m.axis.origin.z, m.axis.direction.x, m.axis.direction.y, m.axis.direction.z,
+          m.max_angle, m.lever, hit.angle, int(hit.kind), hit.other);
   return angle * m.lever > tol ? angle : 0.0;
 }
 
@@ -291,8 +294,18 @@ bool Pathway::slides_off(const std::vector<Vec3>& points, const std::vector<int>
   return flattest > scene_.friction_angle_deg * kPi / 180.0;
 }
 
+void Pathway::trace(const char* format, ...) {
+  if (!trace_lines_) return;
+  char buf[512];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buf, sizeof buf, format, args);
+  va_end(args);
+  trace_lines_->emplace_back(buf);
+}
+
 PathwayResult Pathway::run(FallingGrain& grain) {
-  trace_ = trace_grain_ && *trace_grain_ == grain.spec().index;
+  trace_ = trace_lines_ && trace_grain_ && *trace_grain_ == grain.spec().index;
   PathwayResult result;
   fall(grain, result);
   if (!scene_.rotation) return result;  // "t" models settle at the first contact
@@ -301,11 +314,9 @@ PathwayResult Pathway::run(FallingGrain& grain) {
   const double tol = kern::kContactRelTol * size;
   std::vector<Vec3> points;
   std::vector<const Contact*> supports;
-  // Progress: over every window of kProgressWindow moves the CG must come down by at least
-  // kProgressRel x the grain size. A grain that only creeps (turning by tiny angles between the
+  // Progress: over every window of kern::kCreepWindow moves the CG must come down by at least
+  // kern::kCreepRel x the grain size. A grain that only creeps (turning by tiny angles between the
   // contacts of a face it leans on: the model has no sliding along faces) is stuck, not moving.
-  constexpr std::uint32_t kProgressWindow = 64;
-  constexpr double kProgressRel = 1e-2;
   double window_start_y = grain.cg().y;
   while (true) {
     const std::uint32_t moves = result.translations + result.rotations;
@@ -313,8 +324,8 @@ PathwayResult Pathway::run(FallingGrain& grain) {
       result.forced_stop = true;
       return result;
     }
-    if (moves % kProgressWindow == 0) {
-      if (moves > 0 && window_start_y - grain.cg().y < kProgressRel * size) {
+    if (moves % kern::kCreepWindow == 0) {
+      if (moves > 0 && window_start_y - grain.cg().y < kern::kCreepRel * size) {
         result.outcome = Outcome::removed_jammed;
         return result;
       }
@@ -322,13 +333,11 @@ PathwayResult Pathway::run(FallingGrain& grain) {
     }
     finder_->find(grain, contacts_, pairs_);
     if (trace_) {
-      std::fprintf(stderr, "grain %llu move %u: cg %.9g %.9g %.9g, %zu contacts\n",
-                   (unsigned long long)grain.spec().index,
-                   result.translations + result.rotations, grain.cg().x, grain.cg().y, grain.cg().z,
-                   contacts_.size());
+      trace("grain %llu move %u: cg %.9g %.9g %.9g, %zu contacts", (unsigned long long)grain.spec().index,
+            result.translations + result.rotations, grain.cg().x, grain.cg().y, grain.cg().z, contacts_.size());
       for (const Contact& c : contacts_)
-        std::fprintf(stderr, "  contact kind %d other %u at %.9g %.9g %.9g n %.4f %.4f %.4f moves %d\n", int(c.kind),
-                     c.other, c.point.x, c.point.y, c.point.z, c.normal.x, c.normal.y, c.normal.z, int(c.normal_moves));
+        trace("  contact kind %d other %u at %.9g %.9g %.9g n %.4f %.4f %.4f moves %d", int(c.kind), c.other, c.point.x,
+              c.point.y, c.point.z, c.normal.x, c.normal.y, c.normal.z, int(c.normal_moves));
     }
     bool on_floor = false, on_wall = false;
     for (const Contact& c : contacts_) {

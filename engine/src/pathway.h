@@ -22,6 +22,8 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "boundary.h"
 #include "contact_finder.h"
@@ -46,11 +48,15 @@ struct PathwayResult {
 
 class Pathway {
  public:
-  // trace_grain: stream index of a grain whose every move is printed to stderr (diagnostics).
+  // trace_grain: stream index of a grain whose every move is described in the trace (set_trace).
   Pathway(const Scene& scene, GridView& view, VerticalDrop& drop,
           std::optional<std::uint64_t> trace_grain = std::nullopt, KernelVariant kernels = KernelVariant::batched);
 
   PathwayResult run(FallingGrain& grain);
+
+  // Where the traced grain's moves go, a line each (null: nowhere). The run loop keeps a grain's
+  // lines with its result and hands them on when the grain is committed.
+  void set_trace(std::vector<std::string>* lines) { trace_lines_ = lines; }
 
   // Called after every move with the grain in its new pose (tests and diagnostics: e.g. the
   // hard-case tests check each intermediate pose for interpenetration). Empty by default.
@@ -89,6 +95,8 @@ class Pathway {
   TouchingPairs pairs_;
   std::optional<std::uint64_t> trace_grain_;
   bool trace_ = false;
+  std::vector<std::string>* trace_lines_ = nullptr;
+  void trace(const char* format, ...) __attribute__((format(printf, 2, 3)));
 };
 
 // Rotates the grain about an axis through a point by `angle` (right-handed about the direction).

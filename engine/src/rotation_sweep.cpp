@@ -40,13 +40,8 @@ AngularArc segment_arc(double phi0, double phi1, double closest, double near_axi
   return arc_of(p, 2);
 }
 
-// Angles are compared with this much slack (radians): the arcs only prune, the kernels decide.
-constexpr double kArcSlack = 1e-6;
-
-// Slack of the angle bound, relative to the distances from the pivot involved (dimensionless):
-// the edge-edge kernel accepts a meeting with the edges up to 1e3 x kParallelSine = 1e-7 of
-// their distance from the pivot apart; 1e-6 covers it tenfold.
-constexpr double kBoundSlackRel = 1e-6;
+using kern::kArcSlack;
+using kern::kBoundSlackRel;
 
 double box_distance(const Aabb& a, const Aabb& b) {
   const double dx = std::max({0.0, a.lo.x - b.hi.x, b.lo.x - a.hi.x});
@@ -88,7 +83,7 @@ void RotationSweep::prepare_moving(const FallingGrain& grain, const RotationAxis
   size_ = grain.spec().prototype.sieve_diameter;
   tol_ = kern::kContactRelTol * size_;
   // Features this close to the axis have no reliable angle: their arc counts as full.
-  near_axis_ = 1e-6 * size_;
+  near_axis_ = kern::kNearAxisRel * size_;
   cg_ = grain.cg();
 
   Frame& f = frame_;
@@ -96,7 +91,7 @@ void RotationSweep::prepare_moving(const FallingGrain& grain, const RotationAxis
   f.ez = axis.direction;
   Vec3 radial = grain.cg() - axis.origin;
   radial -= kern::dot(radial, f.ez) * f.ez;
-  if (!(kern::norm(radial) > 1e-12 * size_)) {
+  if (!(kern::norm(radial) > kern::kFrameRadialRel * size_)) {
     radial = std::fabs(f.ez.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
     radial -= kern::dot(radial, f.ez) * f.ez;
   }

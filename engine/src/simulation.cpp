@@ -22,6 +22,7 @@
 #include "pack_conversion.h"
 #include "pathway.h"
 #include "ray_index.h"
+#include "scene_box.h"
 #include "settle3d/simulation.h"
 #include "settled_store.h"
 #include "speculative_scheduler.h"
@@ -49,8 +50,8 @@ class Run final : public SettlingClient {
       : scene_(scene),
         options_(options),
         library_(scene),
-        origin_{scene.box_origin[0], scene.box_origin[1], scene.box_origin[2]},
-        size_{scene.box_size[0], scene.box_size[1], scene.box_size[2]},
+        origin_(scene_origin(scene)),
+        size_(scene_size(scene)),
         store_(library_.topology, scene.max_grains),
         // Cells one largest grain across; the grid reaches a few grains above the box top, where
         // the last grains of a full box settle.
@@ -123,7 +124,9 @@ class Run final : public SettlingClient {
     Worker& w = *workers_[worker];
     slot.grain.emplace(slot.spec, library_.topology);
     slot.log.clear();
+    slot.trace.clear();
     w.view.begin(slot.snapshot, &slot.log);
+    w.pathway.set_trace(options_.trace ? &slot.trace : nullptr);
     slot.path = w.pathway.run(*slot.grain);
   }
 
@@ -134,8 +137,10 @@ class Run final : public SettlingClient {
     const PathwayResult& path = slot.path;
     stats_.translations += path.translations;
     stats_.rotations += path.rotations;
+    for (const std::string& line : slot.trace) options_.trace(line);
+    const bool tracing = options_.trace_grain && options_.trace;
     if (path.forced_stop) {
-      if (options_.trace_grain) std::fprintf(stderr, "grain %llu: forced stop\n", (unsigned long long)spec.index);
+      if (tracing) options_.trace("grain " + std::to_string(spec.index) + ": forced stop");
       ++stats_.forced_stops;
     }
     if (path.outcome == Outcome::removed_sliding) {
@@ -143,7 +148,7 @@ class Run final : public SettlingClient {
       return store_.size() < scene_.max_grains;
     }
     if (path.outcome == Outcome::removed_jammed) {
-      if (options_.trace_grain) std::fprintf(stderr, "grain %llu: jammed, removed\n", (unsigned long long)spec.index);
+      if (tracing) options_.trace("grain " + std::to_string(spec.index) + ": jammed, removed");
       ++stats_.removed_jammed;
       return store_.size() < scene_.max_grains;
     }
@@ -239,8 +244,7 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
   run.stats().threads = threads;
   run.set_clock(start, run.stats().elapsed_s);
 
-  SpeculativeScheduler scheduler(threads, run.store(), scene.sides == SidesMode::periodic,
-                                 {scene.box_size[0], scene.box_size[1], scene.box_size[2]});
+  SpeculativeScheduler scheduler(threads, run.store(), scene.sides == SidesMode::periodic, scene_size(scene));
   if (run.store().size() < scene.max_grains && !(options.stop && options.stop->load())) scheduler.run(run);
   if (run.interrupted() || (options.stop && options.stop->load() && run.stats().stop_reason.empty()))
     run.stats().stop_reason = "interrupted";

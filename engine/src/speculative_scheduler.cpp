@@ -7,6 +7,8 @@
 
 #include <algorithm>
 
+#include "kernels/periodic_images.h"
+
 namespace s3d {
 
 SpeculativeScheduler::SpeculativeScheduler(int threads, const SettledStore& store, bool periodic, Vec3 box_size)
@@ -38,15 +40,14 @@ void SpeculativeScheduler::run(SettlingClient& client) {
 // Does a grain committed since the slot's snapshot meet a region its pathway depended on? Then
 // its result may differ from the sequential one and it must be settled again.
 bool SpeculativeScheduler::conflicts(const Slot& slot) const {
-  const int images = periodic_ ? 1 : 0;
+  const kern::PeriodicImages images = kern::periodic_images(box_size_.x, box_size_.z, periodic_);
   for (std::uint32_t id = slot.snapshot, end = store_.size(); id < end; ++id) {
     const Aabb& b = store_.grain(id).bounds;
-    for (int di = -images; di <= images; ++di)
-      for (int dk = -images; dk <= images; ++dk) {
-        const Aabb image = b.translated({di * box_size_.x, 0.0, dk * box_size_.z});
-        for (const Aabb& q : slot.log)
-          if (image.overlaps(q)) return true;
-      }
+    for (int k = 0; k < images.count; ++k) {
+      const Aabb image = b.translated(images.shift[k]);
+      for (const Aabb& q : slot.log)
+        if (image.overlaps(q)) return true;
+    }
   }
   return false;
 }

@@ -25,6 +25,8 @@
 #include <deque>
 #include <mutex>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "falling_grain.h"
 #include "grain_stream.h"
@@ -40,6 +42,7 @@ struct Slot {
   std::optional<FallingGrain> grain;
   PathwayResult path;
   QueryLog log;
+  std::vector<std::string> trace;  // diagnostics of its pathway (RunOptions::trace)
   std::uint32_t snapshot = 0;  // settled against grains [0, snapshot)
   enum class State { pending, running, done } state = State::pending;
 };

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "kernel_choice.h"
+#include "kernels/edge_normal.h"
 #include "kernels/tolerances.h"
 #include "kernels/vertical_edge_edge.h"
 #include "kernels/vertical_point_triangle.h"
@@ -159,10 +160,7 @@ void VerticalDrop::gather(const CandidateGrain& c, double best) {
 // oriented out of the settled solid, points up. Parallel edges: the settled solid's outward
 // direction across its edge stands in for that normal.
 bool VerticalDrop::edges_approach(Vec3 m10, Vec3 n10, Vec3 outward) {
-  Vec3 d = kern::cross(m10, n10);
-  if (!(kern::norm(d) > kern::kParallelSine * kern::norm(m10) * kern::norm(n10)))
-    d = outward - (kern::dot(outward, n10) / kern::norm2(n10)) * n10;
-  if (kern::dot(d, outward) < 0.0) d = -1.0 * d;
+  const Vec3 d = kern::edge_contact_normal(m10, n10, outward, kern::norm(m10), kern::norm(n10));
   return d.y > kern::kApproachSine * kern::norm(d);
 }
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <string>
 
 #include "settle3d/pack.h"
 #include "settle3d/scene.h"
@@ -35,9 +36,12 @@ struct RunOptions {
   int threads = 0;                          // 0: all cores
   bool use_ray_bound = true;                // Embree preselection (off only for benchmarks)
   KernelVariant kernels = KernelVariant::batched;
-  // Diagnostics: print every move of the grain with this stream index to stderr, and a line for
-  // each grain that is jammed or stopped by the step cap.
+  // Diagnostics: every move of the grain with this stream index, and a line for each grain that
+  // is jammed or stopped by the step cap, as lines of text (no newline) to `trace`, in stream
+  // order and once per grain (a grain settled again after a conflict reports only the run that
+  // counts). Called with no other call to it running; nothing is traced when it is empty.
   std::optional<std::uint64_t> trace_grain;
+  std::function<void(const std::string& line)> trace;
   // Called from the simulating thread about every progress_interval_s; keep it cheap.
   std::function<void(const Progress&)> progress;
   double progress_interval_s = 0.5;
