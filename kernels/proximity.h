@@ -78,6 +78,14 @@ inline ClosestPoint closest_point_triangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
   return done(vb / den, vc / den);  // interior
 }
 
+// Closest point of segment a-b to p (a point segment: a).
+inline Vec3 closest_point_segment(Vec3 p, Vec3 a, Vec3 b) {
+  const Vec3 ab = b - a;
+  const double l2 = norm2(ab);
+  if (!(l2 > 0.0)) return a;
+  return a + std::clamp(dot(p - a, ab) / l2, 0.0, 1.0) * ab;
+}
+
 struct ClosestSegments {
   Vec3 on_first{}, on_second{};
   double s = 0.0, t = 0.0;

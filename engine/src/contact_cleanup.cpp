@@ -14,6 +14,8 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "kernels/proximity.h"
+
 namespace s3d {
 namespace {
 
@@ -38,58 +40,13 @@ std::uint64_t cell_key(std::int64_t x, std::int64_t y, std::int64_t z) {
 // ---------------------------------------------------------------------------------------------
 // Geometry
 
-// Closest point of a triangle to p (Ericson, Real-Time Collision Detection, 5.1.5).
-Vec3 closest_on_triangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
-  if (d1 <= 0.0 && d2 <= 0.0) return a;
-  const Vec3 bp = p - b;
-  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
-  if (d3 >= 0.0 && d4 <= d3) return b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return a + (d1 / (d1 - d3)) * ab;
-  const Vec3 cp = p - c;
-  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
-  if (d6 >= 0.0 && d5 <= d6) return c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return a + (d2 / (d2 - d6)) * ac;
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0)
-    return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
-  const double denom = 1.0 / (va + vb + vc);
-  return a + (vb * denom) * ab + (vc * denom) * ac;
-}
-
-Vec3 closest_on_segment(Vec3 p, Vec3 a, Vec3 b) {
-  const Vec3 ab = b - a;
-  const double l2 = norm2(ab);
-  if (l2 == 0.0) return a;
-  return a + std::clamp(dot(p - a, ab) / l2, 0.0, 1.0) * ab;
-}
-
-// Closest points of segments p1-q1 and p2-q2 (Ericson 5.1.9), parameters s and t along them.
+// Closest points (kernels/proximity.h, the same routines the contact finder uses).
+Vec3 closest_on_triangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) { return kern::closest_point_triangle(p, a, b, c).point; }
+Vec3 closest_on_segment(Vec3 p, Vec3 a, Vec3 b) { return kern::closest_point_segment(p, a, b); }
 // Parallel segments give s = 0: their near ends are then nodes near an edge, which the node pass
 // handles.
-struct SegmentPair {
-  double s = 0.0, t = 0.0;
-  Vec3 c1, c2;
-};
-SegmentPair closest_segments(Vec3 p1, Vec3 q1, Vec3 p2, Vec3 q2) {
-  const Vec3 d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
-  const double a = dot(d1, d1), e = dot(d2, d2), f = dot(d2, r);
-  const double c = dot(d1, r), b = dot(d1, d2);
-  const double denom = a * e - b * b;
-  double s = denom > 1e-14 * a * e ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
-  double t = e > 0.0 ? (b * s + f) / e : 0.0;
-  if (t < 0.0) {
-    t = 0.0;
-    s = a > 0.0 ? std::clamp(-c / a, 0.0, 1.0) : 0.0;
-  } else if (t > 1.0) {
-    t = 1.0;
-    s = a > 0.0 ? std::clamp((b - c) / a, 0.0, 1.0) : 0.0;
-  }
-  return {s, t, p1 + s * d1, p2 + t * d2};
-}
+using SegmentPair = kern::ClosestSegments;
+SegmentPair closest_segments(Vec3 p1, Vec3 q1, Vec3 p2, Vec3 q2) { return kern::closest_points_segments(p1, q1, p2, q2); }
 
 // Sign of the volume of a, b, c, d, exactly (Shewchuk's adaptive predicate, as TetGen has it; set
 // up by clean_contacts): near-coplanar faces, the normal case at flat contacts, are told apart
@@ -112,7 +69,7 @@ double segment_triangle_distance(Vec3 p, Vec3 q, Vec3 a, Vec3 b, Vec3 c) {
   double d = std::min(norm(closest_on_triangle(p, a, b, c) - p), norm(closest_on_triangle(q, a, b, c) - q));
   for (const auto& [e0, e1] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) {
     const SegmentPair sp = closest_segments(p, q, e0, e1);
-    d = std::min(d, norm(sp.c1 - sp.c2));
+    d = std::min(d, norm(sp.on_first - sp.on_second));
   }
   return d;
 }
@@ -941,7 +898,7 @@ Complex::Joined Complex::join_pair(std::int32_t a, std::int32_t b, Placement pla
           const std::uint32_t c = faces_[f].v[k], d = faces_[f].v[(k + 1) % 3];
           if (c == u || c == w || d == u || d == w) continue;
           const SegmentPair sp = closest_segments(pu, pw, pos_[c], pos_[d]);
-          const double dist = norm(sp.c1 - sp.c2);
+          const double dist = norm(sp.on_first - sp.on_second);
           if (dist < r_ && edge_of(edge_key(c, d), b, a)) out.emplace_back(dist, e, edge_key(c, d));
         }
       });
@@ -985,7 +942,7 @@ Complex::Joined Complex::join_pair(std::int32_t a, std::int32_t b, Placement pla
     const auto [p1, q1] = ends(e1);
     const auto [p2, q2] = ends(e2);
     const SegmentPair sp = closest_segments(pos_[p1], pos_[q1], pos_[p2], pos_[q2]);
-    return norm(sp.c1 - sp.c2);
+    return norm(sp.on_first - sp.on_second);
   };
   auto current = [&](std::uint64_t e, std::uint64_t other) {
     for (auto it = parts.find(e); it != parts.end(); it = parts.find(e))
@@ -1002,12 +959,12 @@ Complex::Joined Complex::join_pair(std::int32_t a, std::int32_t b, Placement pla
     if (p1 == p2 || p1 == q2 || q1 == p2 || q1 == q2) continue;
     if (!edge_of(e1, a, b) || !edge_of(e2, b, a)) continue;
     const SegmentPair sp = closest_segments(pos_[p1], pos_[q1], pos_[p2], pos_[q2]);
-    if (norm(sp.c1 - sp.c2) >= r_ ||
+    if (norm(sp.on_first - sp.on_second) >= r_ ||
         !clear_of_ends(sp, norm(pos_[q1] - pos_[p1]), norm(pos_[q2] - pos_[p2])))
       continue;
-    const Vec3 target = placement == Placement::onto || placement == Placement::touching_only ? sp.c2
-                        : placement == Placement::stay ? sp.c1
-                                                       : 0.5 * (sp.c1 + sp.c2);
+    const Vec3 target = placement == Placement::onto || placement == Placement::touching_only ? sp.on_second
+                        : placement == Placement::stay ? sp.on_first
+                                                       : 0.5 * (sp.on_first + sp.on_second);
     const std::uint32_t x = add_node(target);
     split_edge(p1, q1, x);
     split_edge(p2, q2, x);
