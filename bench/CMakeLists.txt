@@ -18,8 +18,7 @@ target_compile_definitions(run_bench PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_D
 
 # Candidate gathering, the engine's grid against Embree point queries (uses engine internals).
 add_executable(candidate_bench candidate_bench.cpp)
-target_link_libraries(candidate_bench PRIVATE settle3d_engine benchmark::benchmark embree Eigen3::Eigen)
-target_include_directories(candidate_bench PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(candidate_bench PRIVATE settle3d_settle benchmark::benchmark embree Eigen3::Eigen)
 target_compile_options(candidate_bench PRIVATE ${SETTLE3D_WARNINGS} ${SETTLE3D_FP_FLAGS})
 target_compile_definitions(candidate_bench PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes"
                                                    SETTLE3D_BUILD_INFO="${SETTLE3D_BUILD_INFO}")

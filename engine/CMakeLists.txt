@@ -1,52 +1,65 @@
-# The engine owns all state: grains, scenes, the settled store and its indexes, the pathway, the
-# analysis and the exports. Public headers are in include/settle3d; everything in src/ is private
-# (tests may include it, tools may not).
-add_library(settle3d_engine STATIC
-  src/analysis.cpp
-  src/atomic_file.cpp
-  src/box_clip.cpp
-  src/contact_cleanup.cpp
-  src/contact_finder.cpp
-  src/din4022.cpp
-  src/export_csv.cpp
-  src/export_obj.cpp
-  src/export_poly.cpp
-  src/export_stl.cpp
-  src/export_voxels.cpp
-  src/export_vtp.cpp
-  src/export_vrml.cpp
-  src/falling_grain.cpp
-  src/finite_volume_grid.cpp
-  src/grain_library.cpp
-  src/grain_stream.cpp
-  src/icosphere.cpp
-  src/mesh.cpp
-  src/pack_contacts.cpp
-  src/pack_file.cpp
-  src/pack_conversion.cpp
-  src/pack_mesher.cpp
-  src/morphology.cpp
-  src/pathway.cpp
-  src/porosity_regions.cpp
-  src/profile_plot.cpp
-  src/png_writer.cpp
-  src/ray_index.cpp
-  src/render.cpp
-  src/report.cpp
-  src/rotation_sweep.cpp
-  src/scene_loader.cpp
-  src/sections.cpp
-  src/settled_store.cpp
-  src/simulation.cpp
-  src/speculative_scheduler.cpp
-  src/support_polygon.cpp
-  src/vertical_drop.cpp
-)
-target_include_directories(settle3d_engine
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(settle3d_engine
-  PUBLIC settle3d_kernels
-  PRIVATE Eigen3::Eigen TBB::tbb embree tomlplusplus::tomlplusplus PNG::PNG tetgen::tetgen Threads::Threads)
-target_compile_options(settle3d_engine PRIVATE ${SETTLE3D_WARNINGS} ${SETTLE3D_FP_FLAGS})
-target_compile_features(settle3d_engine PUBLIC cxx_std_20)
+# The engine in layers, each a library that links only what it may use, so that the layering is a
+# link-time (and include-path) fact rather than a habit (docs/architecture.md):
+#
+#   core      geometry, topology, the scene's box, atomic files            (no engine dependency)
+#   grains    scene files, the icosphere, morphology, library and stream   core
+#   pack      the Pack value's file (pack.s3d)                            core
+#   settle    store, grid, drop, contact finder, sweep, pathway, run loop  grains, pack, core
+#   analysis  porosity, sections, regions, contacts: reads a Pack          pack, core
+#   io        exports, pictures, report JSON: reads a Pack                 analysis, pack, core
+#   mesh      contact clean-up and TetGen: reads a Pack                    pack, core
+#
+# Public headers are in include/settle3d, one API for every layer; a library's own folder is on
+# the include path of the libraries that depend on it and of the tests, never of tools/.
+set(SETTLE3D_PUBLIC_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+function(settle3d_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPENDS;PRIVATE_DEPENDS" ${ARGN})
+  add_library(settle3d_${name} STATIC ${ARG_SOURCES})
+  target_include_directories(settle3d_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/${name} ${SETTLE3D_PUBLIC_INCLUDE})
+  target_link_libraries(settle3d_${name} PUBLIC settle3d_kernels ${ARG_DEPENDS} PRIVATE ${ARG_PRIVATE_DEPENDS})
+  target_compile_options(settle3d_${name} PRIVATE ${SETTLE3D_WARNINGS} ${SETTLE3D_FP_FLAGS})
+  target_compile_features(settle3d_${name} PUBLIC cxx_std_20)
+endfunction()
+
+settle3d_library(core
+  SOURCES core/atomic_file.cpp core/topology.cpp
+  DEPENDS Eigen3::Eigen)
+settle3d_library(grains
+  SOURCES grains/din4022.cpp grains/grain_library.cpp grains/grain_stream.cpp grains/icosphere.cpp
+          grains/morphology.cpp grains/scene_loader.cpp
+  DEPENDS settle3d_core Eigen3::Eigen
+  PRIVATE_DEPENDS tomlplusplus::tomlplusplus)
+settle3d_library(pack
+  SOURCES pack/pack_file.cpp
+  DEPENDS settle3d_core)
+settle3d_library(settle
+  SOURCES settle/contact_finder.cpp settle/falling_grain.cpp settle/finite_volume_grid.cpp
+          settle/pack_conversion.cpp settle/pathway.cpp settle/ray_index.cpp settle/rotation_sweep.cpp
+          settle/settled_store.cpp settle/simulation.cpp settle/speculative_scheduler.cpp
+          settle/support_polygon.cpp settle/vertical_drop.cpp
+  DEPENDS settle3d_grains settle3d_pack settle3d_core Eigen3::Eigen
+  PRIVATE_DEPENDS TBB::tbb embree Threads::Threads)
+settle3d_library(analysis
+  SOURCES analysis/analysis.cpp analysis/box_clip.cpp analysis/pack_contacts.cpp analysis/porosity_regions.cpp
+          analysis/sections.cpp
+  DEPENDS settle3d_pack settle3d_core
+  PRIVATE_DEPENDS TBB::tbb)
+settle3d_library(io
+  SOURCES io/export_csv.cpp io/export_obj.cpp io/export_poly.cpp io/export_stl.cpp io/export_voxels.cpp
+          io/export_vtp.cpp io/export_vrml.cpp io/png_writer.cpp io/profile_plot.cpp io/render.cpp io/report.cpp
+          io/section_png.cpp
+  DEPENDS settle3d_analysis settle3d_pack settle3d_core
+  PRIVATE_DEPENDS TBB::tbb embree PNG::PNG)
+settle3d_library(mesh
+  SOURCES mesh/contact_cleanup.cpp mesh/pack_mesher.cpp
+  DEPENDS settle3d_pack settle3d_core
+  PRIVATE_DEPENDS tetgen::tetgen TBB::tbb)
+
+# Everything, for tools/ and the benchmarks: the libraries' code, but only the public headers.
+add_library(settle3d_engine INTERFACE)
+target_include_directories(settle3d_engine INTERFACE ${SETTLE3D_PUBLIC_INCLUDE})
+target_link_libraries(settle3d_engine INTERFACE
+  $<LINK_ONLY:settle3d_settle> $<LINK_ONLY:settle3d_io> $<LINK_ONLY:settle3d_mesh>
+  $<LINK_ONLY:settle3d_analysis> $<LINK_ONLY:settle3d_pack> $<LINK_ONLY:settle3d_grains> $<LINK_ONLY:settle3d_core>)
+target_compile_features(settle3d_engine INTERFACE cxx_std_20)

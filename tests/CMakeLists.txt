@@ -5,7 +5,7 @@ include(GoogleTest)
 function(settle3d_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ${SETTLE3D_TEST_LIBS})
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/engine/src)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${SETTLE3D_WARNINGS} ${SETTLE3D_FP_FLAGS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()
@@ -16,7 +16,10 @@ settle3d_test(kernel_tests
   kernels/rotation_kernels_test.cpp
 )
 
-set(SETTLE3D_TEST_LIBS settle3d_engine Eigen3::Eigen TBB::tbb)
+# The engine's tests see the layers' internal headers (they link the libraries themselves).
+set(SETTLE3D_ENGINE_LIBS settle3d_settle settle3d_io settle3d_mesh settle3d_analysis settle3d_pack
+    settle3d_grains settle3d_core)
+set(SETTLE3D_TEST_LIBS ${SETTLE3D_ENGINE_LIBS} Eigen3::Eigen TBB::tbb)
 settle3d_test(engine_tests
   engine/grain_mesh_test.cpp
   engine/grain_stream_test.cpp
@@ -41,13 +44,13 @@ target_compile_definitions(cli_tests PRIVATE SETTLE3D_BINARY="$<TARGET_FILE:sett
                                              SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 
 # The independent reference checker's own tests.
-set(SETTLE3D_TEST_LIBS settle3d_engine)
+set(SETTLE3D_TEST_LIBS ${SETTLE3D_ENGINE_LIBS})
 settle3d_test(reference_tests
   reference/pack_checker_test.cpp
 )
 
 # Packs judged from their geometry by the reference checker.
-set(SETTLE3D_TEST_LIBS settle3d_engine)
+set(SETTLE3D_TEST_LIBS ${SETTLE3D_ENGINE_LIBS})
 settle3d_test(pack_tests
   pack/translation_pack_test.cpp
   pack/rotation_pack_test.cpp
@@ -55,7 +58,7 @@ settle3d_test(pack_tests
 target_compile_definitions(pack_tests PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 
 # The hard cases of ../shared/BRIEF.md, built by hand and as whole runs.
-set(SETTLE3D_TEST_LIBS settle3d_engine Eigen3::Eigen TBB::tbb embree)
+set(SETTLE3D_TEST_LIBS ${SETTLE3D_ENGINE_LIBS} Eigen3::Eigen TBB::tbb embree)
 settle3d_test(hard_case_tests
   hard_cases/hard_case_test.cpp
 )

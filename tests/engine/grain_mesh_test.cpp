@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "icosphere.h"
-#include "mesh.h"
+#include "topology.h"
 #include "morphology.h"
 #include "rng.h"
 

@@ -17,7 +17,7 @@
 
 #include "contact_cleanup.h"
 #include "icosphere.h"
-#include "mesh.h"
+#include "topology.h"
 #include "morphology.h"
 #include "rng.h"
 #include "settle3d/errors.h"

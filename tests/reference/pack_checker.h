@@ -4,7 +4,7 @@
 // test that asked the engine's code whether the engine's pack is valid would repeat its mistakes.
 // This checker reads only the Pack data (vertices, shared triangles, box, sides mode) and decides
 // with the exact predicates of exact_predicates.h and the references of triangle_intersection.h.
-// Nothing from engine/src or kernels/ is used beyond the Vec3 value type.
+// Nothing from the engine's libraries or kernels/ is used beyond the Vec3 value type.
 //
 // Two checks:
 //  - check_interpenetration: no two grains overlap by more than a tolerance. Each grain is

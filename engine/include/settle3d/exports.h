@@ -58,6 +58,10 @@ std::array<double, 3> type_colour(const std::string& type);
 // Binary STL: every triangle of every grain; the 16-bit attribute of each triangle holds the
 // grain id + 1 (modulo 65536), the 80-byte header says so. (ASCII STL with one `solid
 // grain_<id>` per grain: write_stl_ascii.)
+// PNG of a section: pore space white, grains coloured by type, a scale bar; width in pixels.
+void write_section_png(const Pack& pack, const Section& section, const std::filesystem::path& path,
+                       int width_px = 1000);
+
 void write_stl(const Pack& pack, const std::filesystem::path& path);
 void write_stl_ascii(const Pack& pack, const std::filesystem::path& path);
 

@@ -39,10 +39,6 @@ struct Section {
 // Throws InputError when the plane lies outside the box.
 Section cut_section(const Pack& pack, SectionPlane plane);
 
-// PNG of a section: pore space white, grains coloured by type, a scale bar; width in pixels.
-void write_section_png(const Pack& pack, const Section& section, const std::filesystem::path& path,
-                       int width_px = 1000);
-
 const char* axis_name(Axis a);
 
 }  // namespace s3d

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "icosphere.h"
-#include "mesh.h"
+#include "topology.h"
 #include "rng.h"
 #include "settle3d/scene.h"  // Morphology
 

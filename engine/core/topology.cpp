@@ -1,4 +1,4 @@
-#include "mesh.h"
+#include "topology.h"
 
 #include <algorithm>
 #include <cmath>

@@ -12,7 +12,7 @@
 
 #include "geometry.h"
 #include "grain_stream.h"
-#include "mesh.h"
+#include "topology.h"
 
 namespace s3d {
 

@@ -28,7 +28,7 @@
 
 #include "append_only_array.h"
 #include "geometry.h"
-#include "mesh.h"
+#include "topology.h"
 
 namespace s3d {
 

@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "mesh.h"
+#include "topology.h"
 
 namespace s3d {
 
