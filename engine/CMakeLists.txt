@@ -52,7 +52,8 @@ settle3d_library(io
   DEPENDS settle3d_analysis settle3d_pack settle3d_core
   PRIVATE_DEPENDS TBB::tbb embree PNG::PNG)
 settle3d_library(mesh
-  SOURCES mesh/contact_cleanup.cpp mesh/pack_mesher.cpp
+  SOURCES mesh/complex_checks.cpp mesh/contact_cleanup.cpp mesh/contact_edits.cpp mesh/pack_mesher.cpp
+          mesh/surface_complex.cpp
   DEPENDS settle3d_pack settle3d_core
   PRIVATE_DEPENDS tetgen::tetgen TBB::tbb)
 

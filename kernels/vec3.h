@@ -10,6 +10,9 @@ struct Vec3 {
   double x = 0.0, y = 0.0, z = 0.0;
 };
 
+// Three doubles, no padding: arrays of Vec3 are read as plain interleaved coordinates.
+static_assert(sizeof(Vec3) == 24);
+
 constexpr Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 constexpr Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 constexpr Vec3 operator-(Vec3 a) { return {-a.x, -a.y, -a.z}; }

@@ -61,4 +61,7 @@ struct Aabb {
   bool empty() const { return lo.x > hi.x; }
 };
 
+// Hot: every preselection test reads boxes (patch, triangle, grain bounds).
+static_assert(sizeof(Aabb) == 48);
+
 }  // namespace s3d

@@ -21,6 +21,7 @@ struct Contact {
 };
 
 using ContactSet = std::vector<Contact>;
+static_assert(sizeof(Contact) == 64);  // point, normal (48); kind, other, normal_moves padded to 16
 
 // One pair of touching features as found, before pairs at the same spot are merged into a
 // contact: what the pathway needs to tell whether a motion pulls the pair apart or pushes it
@@ -37,5 +38,6 @@ struct TouchingPair {
 };
 
 using TouchingPairs = std::vector<TouchingPair>;
+static_assert(sizeof(TouchingPair) == 88);  // kind and two ids (12, padded to 16), three Vec3 (72)
 
 }  // namespace s3d

@@ -28,6 +28,7 @@ struct CandidateGrain {
   std::uint32_t id = 0;
   Vec3 offset{};  // periodic image shift (zero without periodic sides)
 };
+static_assert(sizeof(CandidateGrain) == 32);  // id padded to 8, then the shift
 
 // "Every grain": the limit of a query that sees the whole store.
 inline constexpr std::uint32_t kAllGrains = std::numeric_limits<std::uint32_t>::max();

@@ -126,6 +126,7 @@ class RotationSweep {
     double zlo, zhi, rlo, rhi;
     AngularArc arc;
   };
+  static_assert(sizeof(LeadEdge) == 64, "one cache line a leading edge");
   Frame frame_;
   double size_ = 0.0, tol_ = 0.0, near_axis_ = 0.0;
   std::vector<Vec3> mv_;      // all vertices

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "settle3d/pack.h"
-#include "settle3d/sections.h"  // Axis
+#include "settle3d/axis.h"
 
 namespace s3d {
 

@@ -4,14 +4,12 @@
 
 #include <array>
 #include <cstdint>
-#include <filesystem>
 #include <vector>
 
+#include "settle3d/axis.h"
 #include "settle3d/pack.h"
 
 namespace s3d {
-
-enum class Axis : int { x = 0, y = 1, z = 2 };
 
 struct SectionPlane {
   Axis axis = Axis::y;
