@@ -115,7 +115,14 @@ def main():
     ap.add_argument("--binary", default=os.path.join(ROOT, "build", "tools", "settle3d"))
     ap.add_argument("--plot", default=os.path.join(ROOT, "docs", "images", "accuracy_refinement.png"))
     ap.add_argument("--variants", default="1,2", help="levels at which to compare the kernel variants")
+    ap.add_argument("--seeds-at", default="5:1",
+                    help="LEVEL:SEEDS,... levels run over fewer seeds (level 5 settles ~0.3 grains/s: one seed "
+                         "is ~25 min)")
     args = ap.parse_args()
+    seeds_at = {}
+    for item in filter(None, args.seeds_at.split(",")):
+        level, count = item.split(":")
+        seeds_at[int(level)] = int(count)
     os.makedirs(args.out, exist_ok=True)
 
     # Table 1 from the construction, checked against the paper's four levels.
@@ -124,10 +131,24 @@ def main():
         _, v, a = icosphere_fractions(level)
         assert abs(100 * v - pv) < 0.01 and abs(100 * a - pa) < 0.01, (level, v, a)
 
+    # Kernel variants first (same pack, other speed; seed 1), so that a study stopped during the
+    # slow levels has them.
+    variants = ["batched", "batched-sse2", "batched-avx2", "reference"]
+    vrows = []
+    for level in span(args.variants):
+        scene = scene_at(level, args.out)
+        for v in variants:
+            try:
+                r = run(args.binary, scene, 1, args.threads, os.path.join(args.out, f"r{level}_s1_{v}"), kernels=v)
+            except subprocess.CalledProcessError:
+                continue  # e.g. no AVX2 on this CPU
+            vrows.append((level, v, 1e3 * r["elapsed_s"] / r["grains_settled"], r["pack_hash"]))
+
     rows = []
     for level in span(args.levels):
         scene = scene_at(level, args.out)
-        runs = [run(args.binary, scene, s, args.threads, os.path.join(args.out, f"r{level}_s{s}")) for s in span(args.seeds)]
+        seeds = span(args.seeds)[:seeds_at.get(level, len(span(args.seeds)))]
+        runs = [run(args.binary, scene, s, args.threads, os.path.join(args.out, f"r{level}_s{s}")) for s in seeds]
         faces, vol, area = icosphere_fractions(level)
         settled = [r["grains_settled"] for r in runs]
         seconds = [r["elapsed_s"] for r in runs]
@@ -148,30 +169,20 @@ def main():
     print(f"Quartz medium sand tr (scenes/quartz_medium_tr.toml), seeds {args.seeds}, {args.threads} threads, "
           f"kernels batched:\n")
     print("| level | triangles | volume % | area % | ms per grain | grains/s | porosity (box) % | "
-          "porosity (window) % | contacts per grain (window) | grains settled | jammed | forced stops |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "porosity (window) % | contacts per grain (window) | grains settled | seeds | jammed | forced stops |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['level']} | {r['faces']} | {r['volume_pct']:.2f} | {r['area_pct']:.2f} | {r['ms_per_grain']:.2f} | "
               f"{r['grains_per_s']:.0f} | {r['porosity_total'][0]:.2f} ± {r['porosity_total'][1]:.2f} | "
               f"{r['porosity_window'][0]:.2f} ± {r['porosity_window'][1]:.2f} | "
-              f"{r['contacts'][0]:.2f} ± {r['contacts'][1]:.2f} | {r['grains'][0]:.0f} | {r['jammed']} | {r['forced']} |")
+              f"{r['contacts'][0]:.2f} ± {r['contacts'][1]:.2f} | {r['grains'][0]:.0f} | {r['seeds']} | {r['jammed']} | "
+              f"{r['forced']} |")
 
-    # Kernel variants: same pack (hash), other speed; seed 1.
-    variants = ["batched", "batched-sse2", "batched-avx2", "reference"]
     print("\nKernel variants (seed 1, same threads):\n")
     print("| level | variant | ms per grain | pack hash |")
     print("|---|---|---|---|")
-    vrows = []
-    for level in span(args.variants):
-        scene = scene_at(level, args.out)
-        for v in variants:
-            try:
-                r = run(args.binary, scene, 1, args.threads, os.path.join(args.out, f"r{level}_s1_{v}"), kernels=v)
-            except subprocess.CalledProcessError:
-                continue  # e.g. no AVX2 on this CPU
-            ms = 1e3 * r["elapsed_s"] / r["grains_settled"]
-            vrows.append((level, v, ms, r["pack_hash"]))
-            print(f"| {level} | {v} | {ms:.2f} | {r['pack_hash']} |")
+    for level, v, ms, h in vrows:
+        print(f"| {level} | {v} | {ms:.2f} | {h} |")
 
     with open(os.path.join(args.out, "accuracy.csv"), "w", newline="") as f:
         w = csv.writer(f)
