@@ -1,7 +1,7 @@
 # The engine in layers, each a library that links only what it may use, so that the layering is a
 # link-time (and include-path) fact rather than a habit (docs/architecture.md):
 #
-#   core      geometry, topology, the scene's box, atomic files            (no engine dependency)
+#   core      geometry, topology, the scene's box, atomic files, number/JSON text (no engine dependency)
 #   grains    scene files, the icosphere, morphology, library and stream   core
 #   pack      the Pack value's file (pack.s3d)                            core
 #   settle    store, grid, drop, contact finder, sweep, pathway, run loop  grains, pack, core
@@ -52,8 +52,8 @@ settle3d_library(io
   DEPENDS settle3d_analysis settle3d_pack settle3d_core
   PRIVATE_DEPENDS TBB::tbb embree PNG::PNG)
 settle3d_library(mesh
-  SOURCES mesh/complex_checks.cpp mesh/contact_cleanup.cpp mesh/contact_edits.cpp mesh/pack_mesher.cpp
-          mesh/surface_complex.cpp
+  SOURCES mesh/complex_checks.cpp mesh/contact_cleanup.cpp mesh/contact_edits.cpp mesh/mesh_quality.cpp
+          mesh/pack_mesher.cpp mesh/surface_complex.cpp
   DEPENDS settle3d_pack settle3d_core
   PRIVATE_DEPENDS tetgen::tetgen TBB::tbb)
 

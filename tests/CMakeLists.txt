@@ -14,6 +14,7 @@ set(SETTLE3D_TEST_LIBS settle3d_kernels)
 settle3d_test(kernel_tests
   kernels/vertical_kernels_test.cpp
   kernels/rotation_kernels_test.cpp
+  kernels/tet_quality_test.cpp
 )
 
 # The engine's tests see the layers' internal headers (they link the libraries themselves).

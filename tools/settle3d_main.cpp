@@ -120,11 +120,10 @@ int cmd_run(const RunArgs& args) {
   s3d::write_pack_file(pack, out / "pack.s3d");
   s3d::write_obj(pack, out / "pack.obj");
   s3d::write_vrml(pack, out / "pack.wrl");
-  s3d::write_poly(pack, out / "pack.poly");
   s3d::write_report(pack, analysis, out / "report.json");
   if (!args.quiet) {
     std::cout << s3d::summary(pack, analysis);
-    std::cout << "pack:   " << (out / "pack.s3d").string() << " (also pack.obj, pack.wrl, pack.poly)\n";
+    std::cout << "pack:   " << (out / "pack.s3d").string() << " (also pack.obj, pack.wrl; a TetGen PLC: settle3d export --format poly)\n";
     std::cout << "report: " << (out / "report.json").string() << "\n";
   }
   return pack.stats.stop_reason == "interrupted" ? 130 : 0;
@@ -252,7 +251,7 @@ int cmd_analyze(const AnalyzeArgs& args) {
     s3d::write_profile_csv(profile, out / (std::string("profile_") + s3d::axis_name(a) + ".csv"));
     s3d::write_profile_png(profile, out / (std::string("profile_") + s3d::axis_name(a) + ".png"));
   }
-  s3d::write_grain_csv(pack, contacts, out / "grains.csv");
+  s3d::write_grain_csv(pack, contacts, analysis, out / "grains.csv");
   s3d::write_analysis_json(pack, analysis, x, out / "analysis.json");
   if (!args.quiet) {
     std::cout << s3d::summary(pack, analysis);
@@ -276,8 +275,9 @@ int cmd_analyze(const AnalyzeArgs& args) {
 struct ExportArgs {
   std::string pack, format, out;
   double voxel = 0.0;
-  int pore_value = 0;
-  std::string labels;
+  std::optional<int> pore_value;  // unset: the preset's, else 0
+  std::string units, consumer, labels;
+  bool raw_poly = false;
 };
 
 int cmd_export(const ExportArgs& args) {
@@ -285,27 +285,47 @@ int cmd_export(const ExportArgs& args) {
   const fs::path out(args.out);
   if (!out.parent_path().empty()) prepare_output_dir(out.parent_path());
   const std::string& f = args.format;
-  if (f != "raw" && (args.voxel != 0.0 || !args.labels.empty()))
-    throw s3d::InputError("export: --voxel and --labels apply to --format raw only");
+  if (f != "poly" && args.raw_poly) throw s3d::InputError("export: --raw applies to --format poly only");
+  if (f != "raw" && (args.voxel != 0.0 || !args.labels.empty() || args.pore_value || !args.units.empty() ||
+                     !args.consumer.empty()))
+    throw s3d::InputError("export: --voxel, --pore-value, --units, --for and --labels apply to --format raw only");
   if (f == "obj") s3d::write_obj(pack, out);
   else if (f == "wrl") s3d::write_vrml(pack, out);
-  else if (f == "poly") s3d::write_poly(pack, out);
+  else if (f == "poly" && args.raw_poly) {
+    s3d::write_poly(pack, out);
+    std::fprintf(stderr, "settle3d: warning: %s is the raw PLC: touching grains' facets intersect, so TetGen "
+                 "rejects it; without --raw the contacts are cleaned up and the box added\n", out.string().c_str());
+  } else if (f == "poly") {
+    s3d::MeshOptions o;
+    if (::isatty(STDERR_FILENO)) o.progress = [](const std::string& stage) { std::fprintf(stderr, "poly: %s\n", stage.c_str()); };
+    const s3d::MeshResult r = s3d::write_tetgen_plc(pack, o, out);
+    std::printf("%s: TetGen PLC, contacts cleaned up (merge radius %g mm, %zu nodes merged), box and regions; "
+                "TetGen -%s meshed it into %zu tetrahedra\n",
+                out.string().c_str(), r.merge_radius_mm, r.merged_nodes, r.switches.c_str(), r.tetrahedra);
+  }
   else if (f == "stl") s3d::write_stl(pack, out);
   else if (f == "stla") s3d::write_stl_ascii(pack, out);
   else if (f == "vtp") s3d::write_vtp(pack, out);
-  else if (f == "csv") s3d::write_grain_csv(pack, s3d::find_contacts(pack), out);
+  else if (f == "csv") s3d::write_grain_csv(pack, s3d::find_contacts(pack), s3d::analyze(pack), out);
   else if (f == "raw") {
     s3d::VoxelOptions o;
     if (!(args.voxel > 0.0)) throw s3d::InputError("export --format raw needs --voxel SIZE_MM > 0");
     o.voxel_mm = args.voxel;
-    o.pore_value = args.pore_value;
+    // The preset first; options given explicitly override it.
+    if (args.consumer == "pnextract") s3d::apply_voxel_preset(o, s3d::VoxelConsumer::pnextract);
+    else if (args.consumer == "porespy") s3d::apply_voxel_preset(o, s3d::VoxelConsumer::porespy);
+    if (args.pore_value) o.pore_value = *args.pore_value;
+    if (args.units == "mm") o.header_unit = s3d::VoxelOptions::HeaderUnit::mm;
+    else if (args.units == "um") o.header_unit = s3d::VoxelOptions::HeaderUnit::um;
+    else if (args.units == "m") o.header_unit = s3d::VoxelOptions::HeaderUnit::m;
     if (args.labels == "grain") o.labels = s3d::VoxelOptions::Labels::grain;
     else if (args.labels == "type") o.labels = s3d::VoxelOptions::Labels::type;
     fs::path base = out;
     if (base.extension() == ".raw" || base.extension() == ".mhd") base.replace_extension();
     const s3d::VoxelResult r = s3d::write_voxels(pack, o, base);
-    std::printf("%llu x %llu x %llu voxels of %g mm, porosity %.2f %%: %s.mhd\n", (unsigned long long)r.dims[0],
-                (unsigned long long)r.dims[1], (unsigned long long)r.dims[2], o.voxel_mm, 100.0 * r.porosity,
+    std::printf("%llu x %llu x %llu voxels of %g mm, porosity %.2f %%, pore %d, header in %s: %s.mhd\n",
+                (unsigned long long)r.dims[0], (unsigned long long)r.dims[1], (unsigned long long)r.dims[2],
+                o.voxel_mm, 100.0 * r.porosity, o.pore_value, s3d::header_unit_name(o.header_unit),
                 base.string().c_str());
   } else {
     throw s3d::InputError("export: unknown format \"" + f + "\" (obj, wrl, poly, stl, stla, vtp, raw, csv)");
@@ -353,7 +373,12 @@ int cmd_mesh(const std::string& pack_path, const std::string& out, std::optional
   const s3d::MeshResult r = s3d::mesh_pack(pack, o, dir);
   std::printf("%zu nodes, %zu tetrahedra; merge radius %g mm (%zu nodes merged); smallest tetrahedron %.3g mm3\n",
               r.nodes, r.tetrahedra, r.merge_radius_mm, r.merged_nodes, r.min_tet_volume_mm3);
-  std::cout << "mesh: " << (dir / "pack.node").string() << ", pack.ele, pack.vtu\n";
+  const s3d::MeshQuality& q = r.quality;
+  std::printf("quality: radius ratio R/3r median %.3g, max %.3g, %zu above 1000; dihedral angles %.3g to %.4g deg, "
+              "%zu tetrahedra with one below 5 deg (TetGen -%s; histograms in mesh.json)\n",
+              q.radius_ratio_median, q.radius_ratio_max, q.above_ratio_1000, q.min_dihedral_deg, q.max_dihedral_deg,
+              q.below_dihedral_5deg, r.switches.c_str());
+  std::cout << "mesh: " << (dir / "pack.node").string() << ", pack.ele, pack.vtu, mesh.json\n";
   return 0;
 }
 
@@ -406,13 +431,28 @@ int main(int argc, char** argv) {
   ExportArgs export_args;
   CLI::App* exp = app.add_subcommand("export", "write a saved pack in another format");
   exp->add_option("pack", export_args.pack, "pack file (pack.s3d)")->required();
-  exp->add_option("--format", export_args.format, "obj, wrl, poly, stl (binary), stla (ASCII), vtp, raw (voxels), csv")
+  exp->add_option("--format", export_args.format,
+                  "obj, wrl, poly (TetGen PLC, meshed by TetGen first to make sure), stl (binary), stla (ASCII), vtp, "
+                  "raw (voxels), csv")
       ->required();
   exp->add_option("-o,--out", export_args.out, "output file (raw: base name, .raw and .mhd are written)")->required();
   exp->add_option("--voxel", export_args.voxel, "voxel size in mm (raw)");
-  exp->add_option("--pore-value", export_args.pore_value, "value of pore voxels: 0 (pnextract) or 1 (PoreSpy)")
+  exp->add_flag("--raw", export_args.raw_poly,
+                "poly: the grains' surfaces as they are, without the contact clean-up and the box (TetGen rejects it "
+                "where grains touch)");
+  exp->add_option("--pore-value", export_args.pore_value,
+                  "value of pore voxels (grains get the other): 0 (default; pnextract) or 1 (PoreSpy)")
       ->check(CLI::IsMember({0, 1}));
-  exp->add_option("--labels", export_args.labels, "also a label image: grain or type")
+  exp->add_option("--units", export_args.units,
+                  "unit of ElementSpacing and Offset in the .mhd: mm (default), um or m; the header's Unit key "
+                  "(metres per unit) tells pnextract")
+      ->check(CLI::IsMember({"mm", "um", "m"}));
+  exp->add_option("--for", export_args.consumer,
+                  "preset for a consumer: pnextract (pore 0, um) or porespy (pore 1, m); --pore-value and "
+                  "--units override it")
+      ->check(CLI::IsMember({"pnextract", "porespy"}));
+  exp->add_option("--labels", export_args.labels,
+                  "also BASE_labels.raw/.mhd: grain (uint32, grain id + 1) or type (uint8, kind index + 1); 0 is pore")
       ->check(CLI::IsMember({"grain", "type"}));
 
   std::string render_pack_path, render_out, render_view = "iso", render_size = "1200x900";

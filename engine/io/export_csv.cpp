@@ -5,10 +5,11 @@
 
 namespace s3d {
 
-void write_grain_csv(const Pack& pack, const PackContacts& contacts, const std::filesystem::path& path) {
+void write_grain_csv(const Pack& pack, const PackContacts& contacts, const PackAnalysis& analysis,
+                     const std::filesystem::path& path) {
   std::string out =
       "id,type,fraction,sieve_mm,volume_mm3,area_mm2,max_diameter_mm,cg_x,cg_y,cg_z,q_w,q_x,q_y,q_z,"
-      "contacts,on_floor,on_wall,stream_index\n";
+      "contacts,on_floor,on_wall,stream_index,in_box,volume_in_box_mm3,area_in_box_mm2\n";
   for (std::size_t g = 0; g < pack.grains.size(); ++g) {
     const PackGrain& p = pack.grains[g];
     const GrainKind& kind = pack.scene.grains[p.kind];
@@ -25,6 +26,12 @@ void write_grain_csv(const Pack& pack, const PackContacts& contacts, const std::
     out += c.floor ? ",1" : ",0";
     out += c.wall ? ",1," : ",0,";
     append_number(out, static_cast<unsigned long long>(p.stream_index));
+    // The same rule and figures the report sums: in the box when any volume lies inside it.
+    const double volume_in_box = analysis.grain_volume_in_box[g];
+    out += volume_in_box > 0.0 ? ",1," : ",0,";
+    append_number(out, volume_in_box);
+    out += ',';
+    append_number(out, analysis.grain_area_in_box[g]);
     out += '\n';
   }
   write_file_atomically(path, out);

@@ -383,20 +383,49 @@ std::filesystem::path with_suffix(const std::filesystem::path& base, const std::
   return std::filesystem::path(base.string() + suffix);
 }
 
+double metres_per(VoxelOptions::HeaderUnit unit) {
+  switch (unit) {
+    case VoxelOptions::HeaderUnit::mm: return 1e-3;
+    case VoxelOptions::HeaderUnit::um: return 1e-6;
+    case VoxelOptions::HeaderUnit::m: return 1.0;
+  }
+  return 1e-3;
+}
+
+// A length in mm as the header writes it. Converted by one multiplication or division by a power
+// of ten, so 0.01 mm is written 10 (um) or 1e-05 (m), not a neighbour of it.
+double in_header_unit(double mm, VoxelOptions::HeaderUnit unit) {
+  switch (unit) {
+    case VoxelOptions::HeaderUnit::mm: return mm;
+    case VoxelOptions::HeaderUnit::um: return mm * 1000.0;
+    case VoxelOptions::HeaderUnit::m: return mm / 1000.0;
+  }
+  return mm;
+}
+
 // MetaImage header in the key order ITK writes; ElementDataFile must come last (a reader starts
 // reading data after it), and names the data file relative to the header's folder.
-std::string mhd_header(const Grid& grid, const char* element_type, const std::string& data_file) {
+//
+// Units. MetaImage has no unit; each consumer guesses. pnextract takes the numbers as metres when
+// the spacing is <= 0.02 and as micrometres above, unless the header carries its `Unit` key
+// (metres per header unit), so every header writes `Unit` before ElementDataFile: pnextract then
+// reads any of mm, um and m right, and ITK/VTK skip a key they do not know. The line after
+// ElementDataFile is a comment that names the unit and the pore and grain values: MetaIO stops
+// reading at ElementDataFile, and pnextract skips comments.
+std::string mhd_header(const Grid& grid, const VoxelOptions& options, const char* element_type,
+                       const std::string& data_file, const std::string& values_comment) {
+  const VoxelOptions::HeaderUnit unit = options.header_unit;
   std::string out =
       "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
       "CompressedData = False\nTransformMatrix = 1 0 0 0 1 0 0 0 1\nOffset =";
   for (int a = 0; a < 3; ++a) {
     out += ' ';
-    append_number(out, grid.centre[a][0]);
+    append_number(out, in_header_unit(grid.centre[a][0], unit));
   }
   out += "\nCenterOfRotation = 0 0 0\nElementSpacing =";
   for (int a = 0; a < 3; ++a) {
     out += ' ';
-    append_number(out, grid.voxel);
+    append_number(out, in_header_unit(grid.voxel, unit));
   }
   out += "\nDimSize =";
   for (int a = 0; a < 3; ++a) {
@@ -405,11 +434,37 @@ std::string mhd_header(const Grid& grid, const char* element_type, const std::st
   }
   out += "\nElementType = ";
   out += element_type;
+  out += "\nUnit = ";
+  append_number(out, metres_per(unit));
   out += "\nElementDataFile = " + data_file + '\n';
+  out += std::string("# settle3d: ElementSpacing and Offset in ") + header_unit_name(unit) + " (Unit = metres per " +
+         header_unit_name(unit) + "); " + values_comment + '\n';
   return out;
 }
 
 }  // namespace
+
+const char* header_unit_name(VoxelOptions::HeaderUnit unit) {
+  switch (unit) {
+    case VoxelOptions::HeaderUnit::mm: return "mm";
+    case VoxelOptions::HeaderUnit::um: return "um";
+    case VoxelOptions::HeaderUnit::m: return "m";
+  }
+  return "mm";
+}
+
+void apply_voxel_preset(VoxelOptions& options, VoxelConsumer consumer) {
+  switch (consumer) {
+    case VoxelConsumer::pnextract:
+      options.pore_value = 0;
+      options.header_unit = VoxelOptions::HeaderUnit::um;
+      break;
+    case VoxelConsumer::porespy:
+      options.pore_value = 1;
+      options.header_unit = VoxelOptions::HeaderUnit::m;
+      break;
+  }
+}
 
 VoxelResult write_voxels(const Pack& pack, const VoxelOptions& options, const std::filesystem::path& base) {
   const Grid grid = make_grid(pack.scene, options);  // all refusals happen before any file is touched
@@ -421,9 +476,14 @@ VoxelResult write_voxels(const Pack& pack, const VoxelOptions& options, const st
   if (options.labels != VoxelOptions::Labels::none) {
     const char* type = options.labels == VoxelOptions::Labels::grain ? "MET_UINT" : "MET_UCHAR";
     write_file_atomically(with_suffix(base, "_labels.raw"), images.labels.view());
-    write_file_atomically(with_suffix(base, "_labels.mhd"), mhd_header(grid, type, name + "_labels.raw"));
+    const std::string values = options.labels == VoxelOptions::Labels::grain
+                                   ? "pore 0, grain id + 1 (uint32)"
+                                   : "pore 0, type index + 1 in the scene's [[grains]] order (uint8)";
+    write_file_atomically(with_suffix(base, "_labels.mhd"),
+                          mhd_header(grid, options, type, name + "_labels.raw", values));
   }
-  write_file_atomically(with_suffix(base, ".mhd"), mhd_header(grid, "MET_UCHAR", name + ".raw"));
+  const std::string values = options.pore_value == 0 ? "pore 0, grain 1" : "pore 1, grain 0";
+  write_file_atomically(with_suffix(base, ".mhd"), mhd_header(grid, options, "MET_UCHAR", name + ".raw", values));
 
   VoxelResult result;
   result.dims = grid.dims;

@@ -8,8 +8,12 @@
 // times larger and slower to load, and doubles stay exact. No compression, so no zlib is needed.
 //
 // Cells are the triangles, grain after grain; each carries the figures of the grain it belongs
-// to, so ParaView can colour, threshold or pick grains by id, type, volume or size. `colour` is
-// the type's display colour (type_colour, as in the VRML export) for "Map Scalars" off.
+// to, so ParaView can colour, threshold or pick grains by id, kind, volume or size. `type_id` is
+// the index of the grain's kind in the scene's [[grains]] list; `sieve_diameter_mm` the sieve
+// size the generator drew (what the size fractions bound), `max_diameter_mm` the largest
+// vertex-to-vertex distance of the refined, morphed grain (an elongated grain's exceeds its sieve
+// size). `colour` is the type's display colour (type_colour, as in the VRML export) for
+// "Map Scalars" off.
 #include <bit>
 #include <string>
 
@@ -60,7 +64,8 @@ void write_vtp(const Pack& pack, const std::filesystem::path& path) {
   const ArrayLayout cell_arrays[] = {{"grain_id", "Int32", 1, 4, cells},
                                      {"type_id", "Int32", 1, 4, cells},
                                      {"volume_mm3", "Float64", 1, 8, cells},
-                                     {"diameter_mm", "Float64", 1, 8, cells},
+                                     {"sieve_diameter_mm", "Float64", 1, 8, cells},
+                                     {"max_diameter_mm", "Float64", 1, 8, cells},
                                      {"colour", "UInt8", 3, 1, 3 * cells}};
   const ArrayLayout point_array{"Points", "Float64", 3, 8, 3 * points};
   const ArrayLayout poly_arrays[] = {{"connectivity", "Int64", 1, 8, 3 * cells},
@@ -103,8 +108,11 @@ void write_vtp(const Pack& pack, const std::filesystem::path& path) {
     for (std::uint64_t t = 0; t < per_grain; ++t) put(out, pg.volume);
   block(cell_arrays[3]);
   for (const PackGrain& pg : pack.grains)
-    for (std::uint64_t t = 0; t < per_grain; ++t) put(out, pg.max_diameter);
+    for (std::uint64_t t = 0; t < per_grain; ++t) put(out, pg.sieve_diameter);
   block(cell_arrays[4]);
+  for (const PackGrain& pg : pack.grains)
+    for (std::uint64_t t = 0; t < per_grain; ++t) put(out, pg.max_diameter);
+  block(cell_arrays[5]);
   for (const PackGrain& pg : pack.grains) {
     const auto c = type_colour(pack.scene.grains[pg.kind].type);
     for (std::uint64_t t = 0; t < per_grain; ++t)

@@ -16,6 +16,8 @@
 
 #include "atomic_file.h"
 #include "contact_cleanup.h"
+#include "json_writer.h"
+#include "mesh_quality.h"
 #include "settle3d/errors.h"
 #include "settle3d/mesh.h"
 #include "text_format.h"
@@ -278,10 +280,105 @@ double smallest_sieve(const Pack& pack) {
 // of a - d, b - d, c - d, which is -6 times this volume.
 double tet_volume(REAL* a, REAL* b, REAL* c, REAL* d) { return -orient3d(a, b, c, d) / 6.0; }
 
+// The PLC exactly as TetGen receives it, as a TetGen .poly file (numbered from 1): nodes,
+// facets with their markers (grain id + 1 for a grain's faces, a contact face under one of its
+// two grains; -1 for the box), no holes, a region point per grain (attribute grain id + 1) and
+// one in the pore (attribute 0). Numbers in shortest round-trip form, so TetGen reads the same
+// doubles.
+std::string poly_text(const tetgenio& in, double radius, const std::string& switches) {
+  std::string out =
+      "# settle3d pack as a TetGen PLC, contacts cleaned up (merge radius " + format_mm(radius) +
+      " mm), the box around it as 6 facets (marker -1); grain facets marked grain id + 1; units mm, y up.\n"
+      "# Mesh it as settle3d did: tetgen -" + switches + " pack.poly (region attribute: 0 pore, grain id + 1)\n";
+  out += "# Part 1 - nodes: <count> <dimension> <attributes> <boundary markers>\n";
+  append_number(out, static_cast<unsigned long long>(in.numberofpoints));
+  out += " 3 0 0\n";
+  for (int i = 0; i < in.numberofpoints; ++i) {
+    append_number(out, static_cast<unsigned long long>(i + 1));
+    for (int k = 0; k < 3; ++k) {
+      out += ' ';
+      append_number(out, in.pointlist[3 * i + k]);
+    }
+    out += '\n';
+  }
+  out += "# Part 2 - facets: <count> <boundary markers>; each: <polygons> <holes> <marker>, then the polygon\n";
+  append_number(out, static_cast<unsigned long long>(in.numberoffacets));
+  out += " 1\n";
+  for (int i = 0; i < in.numberoffacets; ++i) {
+    const tetgenio::facet& f = in.facetlist[i];
+    const tetgenio::polygon& poly = f.polygonlist[0];
+    out += "1 0 ";
+    out += std::to_string(in.facetmarkerlist[i]);
+    out += '\n';
+    append_number(out, static_cast<unsigned long long>(poly.numberofvertices));
+    for (int k = 0; k < poly.numberofvertices; ++k) {
+      out += ' ';
+      append_number(out, static_cast<unsigned long long>(poly.vertexlist[k] + 1));
+    }
+    out += '\n';
+  }
+  out += "# Part 3 - holes\n0\n";
+  out += "# Part 4 - regions: <id> <x> <y> <z> <attribute> <max volume>\n";
+  append_number(out, static_cast<unsigned long long>(in.numberofregions));
+  out += '\n';
+  for (int r = 0; r < in.numberofregions; ++r) {
+    append_number(out, static_cast<unsigned long long>(r + 1));
+    for (int k = 0; k < 4; ++k) {
+      out += ' ';
+      append_number(out, in.regionlist[5 * r + k]);
+    }
+    out += " -1\n";
+  }
+  return out;
+}
+
+std::string mesh_json(const MeshResult& r) {
+  JsonWriter j;
+  j.begin_object();
+  j.key("nodes").value(static_cast<unsigned long long>(r.nodes));
+  j.key("tetrahedra").value(static_cast<unsigned long long>(r.tetrahedra));
+  j.key("merge_radius_mm").value(r.merge_radius_mm);
+  j.key("merged_nodes").value(static_cast<unsigned long long>(r.merged_nodes));
+  j.key("tetgen_switches").value(r.switches);
+  j.key("pore_volume_mm3").value(r.pore_volume_mm3);
+  j.key("min_tet_volume_mm3").value(r.min_tet_volume_mm3);
+  const MeshQuality& q = r.quality;
+  j.key("quality").begin_object();
+  j.key("radius_ratio_definition").value("circumradius / (3 inradius), 1 = regular tetrahedron");
+  j.key("radius_ratio_median").value(q.radius_ratio_median);
+  j.key("radius_ratio_max").value(q.radius_ratio_max);
+  j.key("radius_ratio_above_1000").value(static_cast<unsigned long long>(q.above_ratio_1000));
+  j.key("min_dihedral_deg").value(q.min_dihedral_deg);
+  j.key("max_dihedral_deg").value(q.max_dihedral_deg);
+  j.key("min_dihedral_below_5deg").value(static_cast<unsigned long long>(q.below_dihedral_5deg));
+  const auto histogram = [&](const char* name, const std::vector<double>& edges, const std::vector<std::size_t>& counts) {
+    j.key(name).begin_array();
+    for (std::size_t k = 0; k < counts.size(); ++k) {
+      j.begin_object();
+      j.key("from").value(edges[k]);
+      if (k + 1 < edges.size()) j.key("to").value(edges[k + 1]);
+      j.key("tetrahedra").value(static_cast<unsigned long long>(counts[k]));
+      j.end_object();
+    }
+    j.end_array();
+  };
+  histogram("radius_ratio_histogram", q.radius_ratio_edges, q.radius_ratio_counts);
+  histogram("min_dihedral_histogram_deg", q.min_dihedral_edges, q.min_dihedral_counts);
+  j.end_object();
+  j.end_object();
+  return j.str();
+}
+
 // One attempt: clean up with this radius, tetrahedralise, check, write. Throws
 // std::runtime_error when TetGen fails or its regions do not match the grains.
-MeshResult mesh_with_radius(const Pack& pack, double radius, const std::string& switches,
-                            const std::filesystem::path& dir, const MeshOptions& options) {
+// Where an attempt writes: the mesh files into `dir`, or, for `export --format poly`, only the
+// PLC TetGen meshed, to `poly_only`.
+struct MeshOutput {
+  std::filesystem::path dir, poly_only;
+};
+
+MeshResult mesh_with_radius(const Pack& pack, double radius, const std::string& switches, const MeshOutput& output,
+                            const MeshOptions& options) {
   auto stage = [&](const std::string& what) {
     if (options.progress) options.progress(what);
   };
@@ -370,6 +467,8 @@ MeshResult mesh_with_radius(const Pack& pack, double radius, const std::string& 
     r[4] = -1.0;
   }
 
+  const std::string poly = poly_text(in, radius, switches);
+
   stage("TetGen -" + switches + ": " + std::to_string(clean.faces.size()) + " faces, " +
         std::to_string(clean.nodes.size()) + " nodes");
   TetMesh mesh;
@@ -437,6 +536,14 @@ MeshResult mesh_with_radius(const Pack& pack, double radius, const std::string& 
     throw std::runtime_error("mesh: the pore space's tetrahedra fill " + std::to_string(result.pore_volume_mm3) +
                              " mm3 of its " + std::to_string(pore_expected) + " mm3: grains overlap");
 
+  const TetShapes shapes = measure_tet_shapes(mesh.points, mesh.tets);
+  result.quality = shapes.summary;
+  result.switches = switches;
+  if (!output.poly_only.empty()) {
+    write_file_atomically(output.poly_only, poly);
+    return result;
+  }
+
   // pack.node, pack.ele: TetGen's formats, numbered from 1; each tetrahedron's attribute is its
   // region (0 pore, grain id + 1).
   std::string node_text = "# settle3d pack mesh: nodes (units mm, y up)\n";
@@ -464,7 +571,8 @@ MeshResult mesh_with_radius(const Pack& pack, double radius, const std::string& 
     ele_text += '\n';
   }
 
-  // pack.vtu: VTK XML unstructured grid (ASCII), cell data region and grain (-1: pore).
+  // pack.vtu: VTK XML unstructured grid (ASCII), cell data region and grain (-1: pore), and each
+  // tetrahedron's quality, so that ParaView can threshold the slivers.
   std::string vtu = "<?xml version=\"1.0\"?>\n"
                     "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
                     "<UnstructuredGrid>\n<Piece NumberOfPoints=\"";
@@ -504,18 +612,29 @@ MeshResult mesh_with_radius(const Pack& pack, double radius, const std::string& 
     }
     vtu += '\n';
   }
+  for (const auto& [name, values] : {std::pair{"radius_ratio", &shapes.radius_ratio},
+                                     std::pair{"min_dihedral_deg", &shapes.min_dihedral_deg}}) {
+    vtu += std::string("</DataArray>\n<DataArray type=\"Float64\" Name=\"") + name + "\" format=\"ascii\">\n";
+    for (double v : *values) {
+      // A tetrahedron too flat for its volume to show in doubles has an infinite ratio; VTK
+      // reads no "inf", so it is written as the largest double.
+      append_number(vtu, std::isfinite(v) ? v : std::numeric_limits<double>::max());
+      vtu += '\n';
+    }
+  }
   vtu += "</DataArray>\n</CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
 
+  const std::filesystem::path& dir = output.dir;
   std::filesystem::create_directories(dir);
+  write_file_atomically(dir / "pack.poly", poly);
   write_file_atomically(dir / "pack.node", node_text);
   write_file_atomically(dir / "pack.ele", ele_text);
   write_file_atomically(dir / "pack.vtu", vtu);
+  write_file_atomically(dir / "mesh.json", mesh_json(result));
   return result;
 }
 
-}  // namespace
-
-MeshResult mesh_pack(const Pack& pack, const MeshOptions& options, const std::filesystem::path& dir) {
+MeshResult mesh_or_plc(const Pack& pack, const MeshOptions& options, const MeshOutput& output) {
   if (pack.grains.empty()) throw InputError("mesh: the pack has no grains");
   const double sieve = smallest_sieve(pack);
   const double radius = options.merge_radius_mm;
@@ -526,7 +645,7 @@ MeshResult mesh_pack(const Pack& pack, const MeshOptions& options, const std::fi
     throw InputError("mesh: merge radius " + std::to_string(radius) + " mm is more than 10 % of the "
                      "smallest grain's sieve diameter (" + std::to_string(sieve) + " mm)");
   const std::string switches = tetgen_switches(options.tetgen_switches);
-  if (radius > 0.0) return mesh_with_radius(pack, radius, switches, dir, options);
+  if (radius > 0.0) return mesh_with_radius(pack, radius, switches, output, options);
 
   // Default radius: the clean-up occasionally leaves a contact TetGen cannot recover or an overlap
   // (docs/analysis.md); another radius moves the nodes differently and usually avoids it. So the
@@ -535,13 +654,24 @@ MeshResult mesh_pack(const Pack& pack, const MeshOptions& options, const std::fi
   for (const double factor : kDefaultRadiusFactors) {
     const double r = factor * kDefaultRadiusFraction * sieve;
     try {
-      return mesh_with_radius(pack, r, switches, dir, options);
+      return mesh_with_radius(pack, r, switches, output, options);
     } catch (const std::runtime_error& e) {
       failures += "\n  radius " + format_mm(r) + " mm: " + e.what();
       if (options.progress) options.progress("merge radius " + format_mm(r) + " mm failed (" + e.what() + ")");
     }
   }
   throw std::runtime_error("mesh: no default merge radius gave a valid mesh:" + failures);
+}
+
+}  // namespace
+
+MeshResult mesh_pack(const Pack& pack, const MeshOptions& options, const std::filesystem::path& dir) {
+  return mesh_or_plc(pack, options, {dir, {}});
+}
+
+MeshResult write_tetgen_plc(const Pack& pack, const MeshOptions& options, const std::filesystem::path& poly_file) {
+  if (poly_file.empty()) throw InputError("mesh: no .poly file name given");
+  return mesh_or_plc(pack, options, {{}, poly_file});
 }
 
 }  // namespace s3d

@@ -31,7 +31,7 @@ std::string report_figures(const std::string& json) {
   return out;
 }
 
-// Runs the scene with each set of options and expects the same pack.obj, pack.poly and report
+// Runs the scene with each set of options and expects the same pack.obj, pack.wrl and report
 // figures from all of them.
 void expect_same_pack(const std::string& scene_name, const std::string& extra,
                       const std::vector<std::string>& variants, const std::string& scene_text = "") {
@@ -50,13 +50,13 @@ void expect_same_pack(const std::string& scene_name, const std::string& extra,
         run_settle3d("run '" + scene + "' -o '" + out.string() + "' --quiet " + variants[v] + " " + extra, dir.path());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     files.push_back({read_text(out / "pack.obj"), report_figures(read_text(out / "report.json")),
-                     read_text(out / "pack.poly")});
+                     read_text(out / "pack.wrl")});
   }
   ASSERT_GT(files[0][0].size(), 1000u);
   for (std::size_t v = 1; v < variants.size(); ++v) {
     EXPECT_TRUE(files[0][0] == files[v][0]) << "pack.obj differs between '" << variants[0] << "' and '" << variants[v] << "'";
     EXPECT_EQ(files[0][1], files[v][1]) << variants[v];
-    EXPECT_TRUE(files[0][2] == files[v][2]) << "pack.poly differs between '" << variants[0] << "' and '" << variants[v] << "'";
+    EXPECT_TRUE(files[0][2] == files[v][2]) << "pack.wrl differs between '" << variants[0] << "' and '" << variants[v] << "'";
   }
 }
 

@@ -3,6 +3,7 @@
 // exit code 2 and leaves no output file behind.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -129,19 +130,52 @@ TEST_F(PackCommands, AnalyzeWritesSectionsProfilesContactsAndTheGrainList) {
   // Profiles: a header and one row per slab; the grain list: a header and one row per grain.
   for (const char* axis : {"x", "y", "z"})
     EXPECT_EQ(lines_of(read_text(dir() / "an" / (std::string("profile_") + axis + ".csv"))).size(), 21u) << axis;
-  EXPECT_EQ(lines_of(read_text(dir() / "an/grains.csv")).size(), settled_ + 1);
+  const std::vector<std::string> rows = lines_of(read_text(dir() / "an/grains.csv"));
+  EXPECT_EQ(rows.size(), settled_ + 1);
   EXPECT_GT(json_number(json, "per_grain_mean"), 0.0);
+  // The in-box columns add up to the report's figures (the sums taken here, in file order).
+  ASSERT_FALSE(rows.empty());
+  std::vector<std::string> header;
+  {
+    std::istringstream in(rows[0]);
+    for (std::string cell; std::getline(in, cell, ',');) header.push_back(cell);
+  }
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name;
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const std::size_t in_box = column("in_box"), volume = column("volume_in_box_mm3"), area = column("area_in_box_mm2");
+  std::size_t grains_in_box = 0;
+  double volume_sum = 0.0, area_sum = 0.0;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    std::vector<std::string> cells;
+    std::istringstream in(rows[i]);
+    for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+    ASSERT_EQ(cells.size(), header.size()) << rows[i];
+    const double v = std::stod(cells[volume]);
+    EXPECT_EQ(cells[in_box], v > 0.0 ? "1" : "0") << rows[i];
+    if (cells[in_box] == "1") {
+      ++grains_in_box;
+      volume_sum += v;
+      area_sum += std::stod(cells[area]);
+    }
+  }
+  EXPECT_GT(grains_in_box, 0u);
+  EXPECT_EQ(static_cast<double>(grains_in_box), json_number(json, "grains"));
+  EXPECT_NEAR(volume_sum, json_number(json, "grain_volume_mm3"), 1e-9 * volume_sum);
+  EXPECT_NEAR(area_sum, json_number(json, "inner_surface_mm2"), 1e-9 * area_sum);
 }
 
 TEST_F(PackCommands, EachExportFormatWritesAReadableFile) {
   const std::size_t triangles = settled_ * kTrianglesPerGrain;
-  for (const char* format : {"obj", "wrl", "poly", "stl", "stla", "vtp", "csv"}) {
+  for (const char* format : {"obj", "wrl", "stl", "stla", "vtp", "csv"}) {
     const CommandResult r = settle3d(std::string("export out/pack.s3d --format ") + format + " -o ex/pack." + format);
     ASSERT_EQ(r.exit_code, 0) << format << ": " << r.err;
   }
-  // The exported OBJ, VRML and PLY are the run's own files, byte for byte: nothing was lost by
-  // saving the pack.
-  for (const char* format : {"obj", "wrl", "poly"})
+  // The exported OBJ and VRML are the run's own files, byte for byte: nothing was lost by saving
+  // the pack.
+  for (const char* format : {"obj", "wrl"})
     EXPECT_EQ(read_text(dir() / "ex" / (std::string("pack.") + format)),
               read_text(dir() / "out" / (std::string("pack.") + format)))
         << format;
@@ -185,6 +219,32 @@ TEST_F(PackCommands, VoxelExportHasAMatchingHeaderAndPoreValue) {
   }
   EXPECT_GT(pores, 0u);
   EXPECT_LT(pores, image[0].size());
+}
+
+TEST_F(PackCommands, VoxelPresetsAndExplicitOptions) {
+  // --for sets pore value and header unit; an explicit --pore-value or --units overrides it.
+  struct Case {
+    std::string flags, spacing, unit_key, pore_comment;
+  };
+  const Case cases[] = {
+      {"--for pnextract", "ElementSpacing = 50 50 50", "Unit = 1e-06", "pore 0, grain 1"},
+      {"--for porespy", "ElementSpacing = 5e-05 5e-05 5e-05", "Unit = 1", "pore 1, grain 0"},
+      {"--for porespy --units mm", "ElementSpacing = 0.05 0.05 0.05", "Unit = 0.001", "pore 1, grain 0"},
+      {"--for pnextract --pore-value 1", "ElementSpacing = 50 50 50", "Unit = 1e-06", "pore 1, grain 0"},
+      {"--units um", "ElementSpacing = 50 50 50", "Unit = 1e-06", "pore 0, grain 1"},
+      {"", "ElementSpacing = 0.05 0.05 0.05", "Unit = 0.001", "pore 0, grain 1"},
+  };
+  int n = 0;
+  for (const Case& c : cases) {
+    const std::string base = "preset" + std::to_string(n++);
+    const CommandResult r = settle3d("export out/pack.s3d --format raw --voxel 0.05 " + c.flags + " -o " + base);
+    ASSERT_EQ(r.exit_code, 0) << c.flags << "\n" << r.err;
+    const std::string mhd = read_text(dir() / (base + ".mhd"));
+    EXPECT_NE(mhd.find(c.spacing + "\n"), std::string::npos) << c.flags << "\n" << mhd;
+    EXPECT_NE(mhd.find(c.unit_key + "\n"), std::string::npos) << c.flags << "\n" << mhd;
+    EXPECT_NE(mhd.find(c.pore_comment), std::string::npos) << c.flags << "\n" << mhd;
+    EXPECT_NE(r.out.find(c.pore_comment.substr(0, 6)), std::string::npos) << r.out;  // "pore N" in the summary
+  }
 }
 
 TEST_F(PackCommands, RenderWritesAPictureOfTheAskedSize) {
@@ -231,6 +291,65 @@ TEST_F(PackCommands, MeshWritesTetgenFilesAndReportsTheMergeRadius) {
   }
   for (std::size_t g = 0; g <= settled_; ++g) EXPECT_TRUE(seen[g]) << "region " << g;
   EXPECT_NE(read_text(dir() / "mesh/pack.vtu").find("NumberOfCells=\"" + std::to_string(tets) + "\""), std::string::npos);
+  // The quality line and mesh.json agree with the files.
+  EXPECT_NE(r.out.find("quality: radius ratio R/3r median"), std::string::npos) << r.out;
+  const std::string json = read_text(dir() / "mesh/mesh.json");
+  EXPECT_EQ(json_number(json, "tetrahedra"), static_cast<double>(tets));
+  EXPECT_EQ(json_number(json, "nodes"), static_cast<double>(nodes));
+  std::size_t binned = 0;
+  const std::string histogram = json.substr(json.find("\"radius_ratio_histogram\""));
+  const std::regex count_re("\"tetrahedra\": *([0-9]+)");
+  std::sregex_iterator it(histogram.begin(), histogram.begin() + static_cast<std::ptrdiff_t>(histogram.find(']')), count_re);
+  for (std::sregex_iterator end; it != end; ++it) binned += std::stoul((*it)[1]);
+  EXPECT_EQ(binned, tets);  // every tetrahedron in one bin
+  // The PLC TetGen meshed is kept beside the mesh: the cleaned nodes plus the box's 8 corners.
+  const auto poly = data_lines(read_text(dir() / "mesh/pack.poly"));
+  ASSERT_FALSE(poly.empty());
+  std::size_t poly_nodes = 0;
+  std::istringstream(poly[0]) >> poly_nodes;
+  EXPECT_GT(poly_nodes, 8u);
+}
+
+TEST_F(PackCommands, PolyExportIsThePlcTetgenMeshed) {
+  // Without --raw: the cleaned PLC with the box and a region per grain and the pore, as TetGen
+  // meshed it; --raw: the grains as they are, with a warning.
+  const CommandResult r = settle3d("export out/pack.s3d --format poly -o plc/clean.poly");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("meshed it into"), std::string::npos) << r.out;
+  const std::string clean = read_text(dir() / "plc/clean.poly");
+  std::istringstream in(clean);
+  std::string line;
+  std::vector<std::string> data;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#') data.push_back(line);
+  std::size_t nodes = 0;
+  std::istringstream(data.at(0)) >> nodes;
+  ASSERT_GT(data.size(), nodes + 1);
+  std::size_t facets = 0;
+  std::istringstream(data.at(nodes + 1)) >> facets;
+  // Facet headers "1 0 marker": six box facets marked -1, the others grain id + 1.
+  std::size_t box = 0;
+  std::vector<bool> grain_marked(settled_ + 1, false);
+  for (std::size_t f = 0; f < facets; ++f) {
+    std::istringstream h(data.at(nodes + 2 + 2 * f));
+    int polygons = 0, holes = 0, marker = 0;
+    h >> polygons >> holes >> marker;
+    ASSERT_EQ(polygons, 1);
+    if (marker == -1) ++box;
+    else grain_marked.at(static_cast<std::size_t>(marker)) = true;
+  }
+  EXPECT_EQ(box, 6u);
+  for (std::size_t g = 1; g <= settled_; ++g) EXPECT_TRUE(grain_marked[g]) << "grain " << g - 1;
+  const std::size_t regions_at = nodes + 2 + 2 * facets + 1;  // after the hole count
+  EXPECT_EQ(data.at(regions_at - 1), "0");
+  std::size_t regions = 0;
+  std::istringstream(data.at(regions_at)) >> regions;
+  EXPECT_EQ(regions, settled_ + 1);
+
+  const CommandResult raw = settle3d("export out/pack.s3d --format poly --raw -o plc/raw.poly");
+  ASSERT_EQ(raw.exit_code, 0) << raw.err;
+  EXPECT_NE(raw.err.find("TetGen rejects it"), std::string::npos) << raw.err;
+  EXPECT_NE(read_text(dir() / "plc/raw.poly"), clean);
 }
 
 // A copy of the pack with a change: bytes replaced at `at`, or cut to `size`.
@@ -274,6 +393,10 @@ TEST_F(PackCommands, BadInputIsRefusedWithAMessageAndExitCodeTwo) {
       {"export out/pack.s3d --format raw --voxel 0.05 --pore-value 2 -o bad/v", "--pore-value"},
       {"export out/pack.s3d --format stp -o bad/p.stp", "unknown format \"stp\""},
       {"export out/pack.s3d --format obj --voxel 0.1 -o bad/p.obj", "apply to --format raw only"},
+      {"export out/pack.s3d --format vtp --for porespy -o bad/p.vtp", "apply to --format raw only"},
+      {"export out/pack.s3d --format obj --raw -o bad/p.obj", "--raw applies to --format poly only"},
+      {"export out/pack.s3d --format raw --voxel 0.05 --units cm -o bad/v", "--units"},
+      {"export out/pack.s3d --format raw --voxel 0.05 --for imagej -o bad/v", "--for"},
       {"render out/pack.s3d -o bad/p.png --view below", "unknown view \"below\""},
       {"render out/pack.s3d -o bad/p.png --size 10x", "WIDTHxHEIGHT"},
       {"mesh out/pack.s3d -o bad --merge-radius -1", "--merge-radius must be > 0"},

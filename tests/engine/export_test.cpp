@@ -171,6 +171,8 @@ Pack make_pack(const Scene& scene, const std::vector<Shape>& shapes, const std::
     for (int k = 0; k < 3; ++k) pg.cg[k] = moment[k] / pg.volume;
     for (const P3& a : s.vertices)
       for (const P3& b : s.vertices) pg.max_diameter = std::max(pg.max_diameter, norm(sub(a, b)));
+    // Any size below the largest diameter, so that an export mixing the two up is caught.
+    pg.sieve_diameter = std::cbrt(6.0 * pg.volume / M_PI);
     pack.grains.push_back(pg);
     for (const P3& v : s.vertices) pack.vertices.insert(pack.vertices.end(), v.begin(), v.end());
   }
@@ -319,7 +321,7 @@ Vtp read_vtp(const std::string& s) {
   return vtp;
 }
 
-// MetaImage header: "Key = Value" lines, in order.
+// MetaImage header: "Key = Value" lines, in order, up to ElementDataFile, where MetaIO stops.
 std::vector<std::pair<std::string, std::string>> read_mhd(const fs::path& p) {
   std::vector<std::pair<std::string, std::string>> out;
   std::istringstream in(slurp(p));
@@ -328,8 +330,52 @@ std::vector<std::pair<std::string, std::string>> read_mhd(const fs::path& p) {
     const std::size_t eq = line.find(" = ");
     EXPECT_NE(eq, std::string::npos) << line;
     out.emplace_back(line.substr(0, eq), line.substr(eq + 3));
+    if (out.back().first == "ElementDataFile") break;
   }
   return out;
+}
+
+// The header as pnextract reads it (libvoxel's readFromHeader, ImperialCollegeLondon/pnextract,
+// rewritten from its description): per line a key, a separator and the rest; known keys are read,
+// the first unknown one ends the header (the rest goes to its keyword processor, which skips
+// '#' comments). Lengths are multiplied by `Unit` (metres per header unit) when the header has it,
+// else by 1e-6 when the spacing is above 0.02 (then taken as micrometres), else by 1 (metres).
+struct PnextractHeader {
+  std::array<double, 3> spacing_m{}, offset_m{};
+  std::array<long, 3> dims{};
+  std::string data_file;
+  bool unit_key = false;
+  std::string first_unknown_key;
+};
+PnextractHeader read_mhd_as_pnextract(const std::string& text) {
+  static const std::vector<std::string> skipped = {"ObjectType", "NDims", "ElementType", "BinaryData",
+                                                   "BinaryDataByteOrderMSB", "ElementByteOrderMSB", "CompressedData",
+                                                   "CompressedDataSize", "TransformMatrix", "ElementNumberOfChannels",
+                                                   "CenterOfRotation", "AnatomicalOrientation", "HeaderSize"};
+  PnextractHeader h;
+  double unit = 1.0;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string key, separator;
+    if (!(ls >> key >> separator)) break;
+    if (key == "Offset") ls >> h.offset_m[0] >> h.offset_m[1] >> h.offset_m[2];
+    else if (key == "ElementSize" || key == "ElementSpacing") ls >> h.spacing_m[0] >> h.spacing_m[1] >> h.spacing_m[2];
+    else if (key == "DimSize") ls >> h.dims[0] >> h.dims[1] >> h.dims[2];
+    else if (key == "ElementDataFile") ls >> h.data_file;
+    else if (key == "Unit") h.unit_key = static_cast<bool>(ls >> unit);
+    else if (std::find(skipped.begin(), skipped.end(), key) == skipped.end()) {
+      h.first_unknown_key = key;
+      break;
+    }
+  }
+  if (!h.unit_key && h.spacing_m[0] > 0.02) unit = 1e-6;
+  for (int a = 0; a < 3; ++a) {
+    h.spacing_m[a] *= unit;
+    h.offset_m[a] *= unit;
+  }
+  return h;
 }
 std::string mhd_value(const std::vector<std::pair<std::string, std::string>>& h, const std::string& key) {
   for (const auto& [k, v] : h)
@@ -571,7 +617,7 @@ TEST(ExportVtp, PointsCellsAndCellDataReadBack) {
     EXPECT_EQ(vtp.array(name).type, "Int32");
     ASSERT_EQ(vtp.count(name, 4), cells);
   }
-  for (const char* name : {"volume_mm3", "diameter_mm"}) {
+  for (const char* name : {"volume_mm3", "sieve_diameter_mm", "max_diameter_mm"}) {
     EXPECT_EQ(vtp.array(name).section, "CellData");
     EXPECT_EQ(vtp.array(name).type, "Float64");
     ASSERT_EQ(vtp.count(name, 8), cells);
@@ -581,7 +627,9 @@ TEST(ExportVtp, PointsCellsAndCellDataReadBack) {
     ASSERT_EQ(vtp.integer("grain_id", c, 4), static_cast<std::int64_t>(g));
     ASSERT_EQ(vtp.integer("type_id", c, 4), pack.grains[g].kind);
     ASSERT_EQ(vtp.real("volume_mm3", c), pack.grains[g].volume);
-    ASSERT_EQ(vtp.real("diameter_mm", c), pack.grains[g].max_diameter);
+    ASSERT_EQ(vtp.real("sieve_diameter_mm", c), pack.grains[g].sieve_diameter);
+    ASSERT_EQ(vtp.real("max_diameter_mm", c), pack.grains[g].max_diameter);
+    ASSERT_LT(pack.grains[g].sieve_diameter, pack.grains[g].max_diameter);
     ASSERT_EQ(vtp.integer("offsets", c, 8), static_cast<std::int64_t>(3 * (c + 1)));
     for (int k = 0; k < 3; ++k)
       ASSERT_EQ(vtp.integer("connectivity", 3 * c + k, 8), static_cast<std::int64_t>(g * pack.vertices_per_grain + pack.triangles[t][k]));
@@ -654,6 +702,80 @@ TEST(ExportVoxels, HeaderAndFilesDescribeTheGrid) {
   EXPECT_EQ(im.at(0, 0, 1), 0u);
   EXPECT_EQ(im.at(4, 2, 3), 0u);
   EXPECT_DOUBLE_EQ(r.porosity, static_cast<double>(im.count(0)) / 60.0);
+}
+
+TEST(ExportVoxels, EveryHeaderUnitIsReadRightByPnextract) {
+  // pnextract read the old mm header (ElementSpacing = 0.01, no Unit key) as metres: 1000x too
+  // large. Every unit and preset must now give the voxel size and origin in metres, and the header
+  // must name the unit and the pore value for a reader.
+  const Scene scene = test_scene({-0.5, 0.25, 2.0}, {1.0, 0.6, 0.7});
+  const Pack pack = make_pack(scene, {box_shape({-0.3, 0.3, 2.1}, {0.1, 0.7, 2.5})}, {0});
+  const TempDir tmp("voxel_units");
+  const fs::path& dir = tmp.path;
+  struct Case {
+    const char* name;
+    VoxelOptions options;
+    double spacing_in_header;
+    const char* unit_name;
+    int pore_value;
+  };
+  std::vector<Case> cases;
+  for (double voxel : {0.01, 0.05, 0.2}) {
+    VoxelOptions mm, um, m, pnextract, porespy;
+    for (VoxelOptions* o : {&mm, &um, &m, &pnextract, &porespy}) o->voxel_mm = voxel;
+    um.header_unit = VoxelOptions::HeaderUnit::um;
+    m.header_unit = VoxelOptions::HeaderUnit::m;
+    apply_voxel_preset(pnextract, VoxelConsumer::pnextract);
+    apply_voxel_preset(porespy, VoxelConsumer::porespy);
+    cases.push_back({"mm", mm, voxel, "mm", 0});
+    cases.push_back({"um", um, voxel * 1000.0, "um", 0});
+    cases.push_back({"m", m, voxel / 1000.0, "m", 0});
+    cases.push_back({"pnextract", pnextract, voxel * 1000.0, "um", 0});
+    cases.push_back({"porespy", porespy, voxel / 1000.0, "m", 1});
+  }
+  for (const Case& c : cases) {
+    SCOPED_TRACE(std::string(c.name) + " at " + std::to_string(c.options.voxel_mm) + " mm");
+    const fs::path base = dir / c.name;
+    write_voxels(pack, c.options, base);
+    const std::string text = slurp(dir / (std::string(c.name) + ".mhd"));
+    const PnextractHeader p = read_mhd_as_pnextract(text);
+    EXPECT_TRUE(p.unit_key);
+    EXPECT_EQ(p.data_file, std::string(c.name) + ".raw");
+    EXPECT_EQ(p.dims, (std::array<long, 3>{static_cast<long>(std::ceil(1.0 / c.options.voxel_mm - 1e-9)),
+                                           static_cast<long>(std::ceil(0.6 / c.options.voxel_mm - 1e-9)),
+                                           static_cast<long>(std::ceil(0.7 / c.options.voxel_mm - 1e-9))}));
+    const double origin_mm[3] = {-0.5, 0.25, 2.0};
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_NEAR(p.spacing_m[a], c.options.voxel_mm * 1e-3, 1e-12 * c.options.voxel_mm);
+      EXPECT_NEAR(p.offset_m[a], (origin_mm[a] + 0.5 * c.options.voxel_mm) * 1e-3, 1e-15);
+    }
+    // MetaIO's view: the spacing in the header's own unit, ElementDataFile last.
+    const auto h = read_mhd(dir / (std::string(c.name) + ".mhd"));
+    EXPECT_EQ(h.back().first, "ElementDataFile");
+    const auto spacing = numbers(mhd_value(h, "ElementSpacing"));
+    ASSERT_EQ(spacing.size(), 3u);
+    EXPECT_DOUBLE_EQ(spacing[0], c.spacing_in_header);
+    // The comment after ElementDataFile names the unit and the values.
+    const std::string comment = text.substr(text.find("\n#") + 1);
+    EXPECT_NE(comment.find(std::string("in ") + c.unit_name + " (Unit = metres per"), std::string::npos) << comment;
+    EXPECT_NE(comment.find(c.pore_value == 0 ? "pore 0, grain 1" : "pore 1, grain 0"), std::string::npos) << comment;
+    const Image im = read_image(dir / (std::string(c.name) + ".mhd"));
+    EXPECT_GT(im.count(static_cast<std::uint64_t>(c.pore_value)), im.count(1u - c.pore_value));  // mostly pore
+  }
+  // The reader above reproduces the failure this test guards against: a 0.01 mm header without
+  // the Unit key is read as 0.01 m, 1000x too large (and a 0.2 mm one as 0.2 um).
+  for (const auto& [voxel, read_as_m] : {std::pair{0.01, 0.01}, std::pair{0.2, 0.2e-6}}) {
+    VoxelOptions o;
+    o.voxel_mm = voxel;
+    write_voxels(pack, o, dir / "old");
+    std::string old = slurp(dir / "old.mhd");
+    const std::size_t at = old.find("Unit = ");
+    ASSERT_NE(at, std::string::npos);
+    old.erase(at, old.find('\n', at) - at + 1);
+    const PnextractHeader p_old = read_mhd_as_pnextract(old);
+    EXPECT_FALSE(p_old.unit_key);
+    EXPECT_NEAR(p_old.spacing_m[0], read_as_m, 1e-12 * read_as_m);
+  }
 }
 
 TEST(ExportVoxels, ExactForACubeBetweenVoxelCentres) {

@@ -21,8 +21,10 @@ void write_obj(const Pack& pack, const std::filesystem::path& path);
 // VRML 2.0: one Shape (IndexedFaceSet) per grain, DEF grain_<id>, coloured by grain type.
 void write_vrml(const Pack& pack, const std::filesystem::path& path);
 
-// TetGen .poly (piecewise linear complex): every node once, every triangle a facet whose boundary
-// marker is grain id + 1, and a region point (the grain's CG) with attribute grain id + 1.
+// The raw TetGen .poly (piecewise linear complex): every node once, every triangle a facet whose
+// boundary marker is grain id + 1, and a region point (the grain's CG) with attribute grain id + 1.
+// Grains touch in points and overlap by rounding, so TetGen rejects it where they touch; the PLC
+// TetGen takes is write_tetgen_plc's (settle3d/mesh.h): contacts cleaned up, box added.
 void write_poly(const Pack& pack, const std::filesystem::path& path);
 
 // report.json: the analysis figures and what happened during the run (README "Report").
@@ -44,9 +46,13 @@ void write_analysis_json(const Pack& pack, const PackAnalysis& analysis, const A
 // Short human summary for the end of a run.
 std::string summary(const Pack& pack, const PackAnalysis& analysis);
 
-// Grain list: id, type, fraction, sieve size, volume, area, CG, orientation quaternion, number of
-// grain-grain contacts, floor and wall contact.
-void write_grain_csv(const Pack& pack, const PackContacts& contacts, const std::filesystem::path& path);
+// Grain list: id, type, fraction, sieve size, volume, area, largest vertex-to-vertex diameter,
+// CG, orientation quaternion, number of grain-grain contacts, floor and wall contact, stream
+// index, and what the analysis counts: in_box (1 when any volume lies inside the box) with the
+// volume and surface inside it (periodic images included). The in-box columns add up to the
+// report's grain volume and inner surface.
+void write_grain_csv(const Pack& pack, const PackContacts& contacts, const PackAnalysis& analysis,
+                     const std::filesystem::path& path);
 
 // Porosity profile as CSV (position, porosity) and as a PNG plot.
 void write_profile_csv(const PorosityProfile& profile, const std::filesystem::path& path);
@@ -66,18 +72,31 @@ void write_stl(const Pack& pack, const std::filesystem::path& path);
 void write_stl_ascii(const Pack& pack, const std::filesystem::path& path);
 
 // VTK XML PolyData (.vtp) for ParaView: the grains' triangles with per-cell data grain_id,
-// type_id, volume_mm3 and diameter_mm (of the grain the cell belongs to).
+// type_id (index into the scene's grain kinds), volume_mm3, sieve_diameter_mm (the drawn sieve
+// size) and max_diameter_mm (largest vertex-to-vertex distance), of the grain the cell belongs to.
 void write_vtp(const Pack& pack, const std::filesystem::path& path);
 
 // Voxel image of the box: uint8 .raw (x fastest, then y, then z) with a MetaImage .mhd header
-// (DimSize, ElementSpacing, Offset). Each voxel is classified by its centre, inside or outside
-// the grains, exactly (ray parity along x with crossings computed in double).
+// (DimSize, ElementSpacing, Offset in header_unit, pnextract's `Unit` key = metres per header unit,
+// and a comment line after ElementDataFile naming the unit and the pore and grain values). Each
+// voxel is classified by its centre, inside or outside the grains, exactly (ray parity along x
+// with crossings computed in double).
 struct VoxelOptions {
+  enum class HeaderUnit { mm, um, m };
   double voxel_mm = 0.01;
   int pore_value = 0;  // value of pore voxels (0: pnextract's convention, 1: PoreSpy's True)
+  HeaderUnit header_unit = HeaderUnit::mm;  // unit of ElementSpacing and Offset in the .mhd
   enum class Labels { none, grain, type } labels = Labels::none;  // optional label image
   std::uint64_t max_voxels = 2'000'000'000ULL;  // refuse (InputError) beyond this
 };
+const char* header_unit_name(VoxelOptions::HeaderUnit unit);  // "mm", "um", "m"
+
+// What a consumer reads right (docs/analysis.md, "Voxel images for pore-network tools"):
+//  pnextract: pore 0, grain 1, header in um (its own default unit; `Unit = 1e-06` is written too);
+//  porespy:   pore 1 (PoreSpy takes True as pore), header in m (the SI voxel_size OpenPNM wants).
+enum class VoxelConsumer { pnextract, porespy };
+void apply_voxel_preset(VoxelOptions& options, VoxelConsumer consumer);
+
 struct VoxelResult {
   std::array<std::uint64_t, 3> dims{};
   double porosity = 0.0;  // fraction of pore voxels

@@ -24,6 +24,20 @@ struct MeshOptions {
   std::function<void(const std::string&)> progress;
 };
 
+// Shape quality of the tetrahedra (kern::tet_quality): the radius ratio R / (3 r), 1 for the
+// regular tetrahedron, and the dihedral angles. Histograms count tetrahedra with a value in
+// [edges[k], edges[k + 1]), the last bin open above.
+struct MeshQuality {
+  std::vector<double> radius_ratio_edges;
+  std::vector<std::size_t> radius_ratio_counts;
+  std::vector<double> min_dihedral_edges;  // of each tetrahedron's smallest dihedral angle, degrees
+  std::vector<std::size_t> min_dihedral_counts;
+  double radius_ratio_median = 0.0, radius_ratio_max = 0.0;
+  double min_dihedral_deg = 0.0, max_dihedral_deg = 0.0;  // over all tetrahedra
+  std::size_t above_ratio_1000 = 0;         // slivers by the usual threshold
+  std::size_t below_dihedral_5deg = 0;
+};
+
 struct MeshResult {
   double merge_radius_mm = 0.0;  // as used
   std::size_t merged_nodes = 0;  // nodes moved by merging
@@ -31,11 +45,22 @@ struct MeshResult {
   std::vector<double> region_volume_mm3;  // per grain id (region id = grain id + 1); pore = region 0
   double pore_volume_mm3 = 0.0;
   double min_tet_volume_mm3 = 0.0;
+  std::string switches;  // the TetGen switches used
+  MeshQuality quality;
 };
 
 // Meshes the grains as regions (attribute grain id + 1) inside a bounding box around the pack
-// (region 0: pore space). Writes <dir>/pack.node, <dir>/pack.ele (TetGen) and <dir>/pack.vtu.
+// (region 0: pore space). Writes <dir>/pack.node, <dir>/pack.ele (TetGen), <dir>/pack.vtu (cell
+// data region: 0 pore, grain id + 1; grain: -1 pore, else the grain id; radius_ratio and
+// min_dihedral_deg per tetrahedron), <dir>/mesh.json (the figures of MeshResult) and
+// <dir>/pack.poly (the PLC TetGen meshed, for other switches).
 // Throws InputError for bad options, std::runtime_error when TetGen fails.
 MeshResult mesh_pack(const Pack& pack, const MeshOptions& options, const std::filesystem::path& dir);
+
+// The piecewise linear complex mesh_pack hands TetGen (cleaned contacts, the box as 6 facets with
+// marker -1, grain facets marked grain id + 1, a region point per grain and one in the pore),
+// written as a TetGen .poly once TetGen has meshed it and the checks hold, so that a user's own
+// `tetgen -p...` takes it as it stands. Costs what mesh_pack costs; writes only poly_file.
+MeshResult write_tetgen_plc(const Pack& pack, const MeshOptions& options, const std::filesystem::path& poly_file);
 
 }  // namespace s3d

@@ -1,4 +1,4 @@
-// Minimal JSON writer for report.json: objects, arrays, strings, numbers (shortest round-trip
+// Minimal JSON writer for report.json, analysis.json and mesh.json: objects, arrays, strings, numbers (shortest round-trip
 // form), written in the order given so reports diff cleanly.
 #pragma once
 
