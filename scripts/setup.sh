@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages settle3d builds with, if any is missing.
+# Extra package names given as arguments are installed too (scripts/test.sh passes the
+# programs the consumer tests open the exports with).
 # Nothing is downloaded except through apt; nothing is vendored.
 set -euo pipefail
 
@@ -9,6 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libtomlplusplus-dev libcli11-dev
   libpng-dev libtet1.5-dev
+  "$@"
 )
 
 missing=()

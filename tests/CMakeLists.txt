@@ -64,3 +64,17 @@ settle3d_test(hard_case_tests
   hard_cases/hard_case_test.cpp
 )
 target_compile_definitions(hard_case_tests PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")
+
+# The exports opened by the programs they are written for (tests/consumers/check_exports.py):
+# VTK's readers, meshio, Debian's tetgen. Exit 77 = the consumer is not installed = skipped;
+# scripts/test.sh installs them on Debian.
+find_program(SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(SYSTEM_PYTHON3)
+  foreach(consumer vtk meshio tetgen)
+    add_test(NAME Consumers.${consumer}
+             COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/consumers/check_exports.py ${consumer}
+                     --settle3d $<TARGET_FILE:settle3d> --scenes ${PROJECT_SOURCE_DIR}/scenes
+                     --work ${CMAKE_CURRENT_BINARY_DIR}/consumers/${consumer})
+    set_tests_properties(Consumers.${consumer} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+  endforeach()
+endif()
