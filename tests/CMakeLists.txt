@@ -58,6 +58,12 @@ settle3d_test(pack_tests
 )
 target_compile_definitions(pack_tests PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 
+# The same checks on a saved pack, for the long studies (not a ctest: it needs a pack).
+add_executable(pack_audit pack/audit_pack.cpp)
+target_link_libraries(pack_audit PRIVATE GTest::gtest ${SETTLE3D_ENGINE_LIBS})
+target_include_directories(pack_audit PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(pack_audit PRIVATE ${SETTLE3D_WARNINGS} ${SETTLE3D_FP_FLAGS})
+
 # The hard cases of ../shared/BRIEF.md, built by hand and as whole runs.
 set(SETTLE3D_TEST_LIBS ${SETTLE3D_ENGINE_LIBS} Eigen3::Eigen TBB::tbb embree)
 settle3d_test(hard_case_tests
