@@ -28,6 +28,8 @@ find_package(embree 3 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
+# Convex hulls of grains (shape descriptors; Debian libqhull-dev, the reentrant libqhull_r).
+find_package(Qhull REQUIRED)
 find_package(Threads REQUIRED)
 
 # TetGen (Debian libtet1.5-dev) ships a header and a library but no CMake config.

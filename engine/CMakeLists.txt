@@ -42,9 +42,9 @@ settle3d_library(settle
   PRIVATE_DEPENDS TBB::tbb embree Threads::Threads)
 settle3d_library(analysis
   SOURCES analysis/analysis.cpp analysis/box_clip.cpp analysis/pack_contacts.cpp analysis/porosity_regions.cpp
-          analysis/sections.cpp
+          analysis/sections.cpp analysis/grain_shape.cpp
   DEPENDS settle3d_pack settle3d_core
-  PRIVATE_DEPENDS TBB::tbb)
+  PRIVATE_DEPENDS TBB::tbb Eigen3::Eigen Qhull::qhull_r)
 settle3d_library(io
   SOURCES io/export_csv.cpp io/export_obj.cpp io/export_poly.cpp io/export_stl.cpp io/export_voxels.cpp
           io/export_vtp.cpp io/export_vrml.cpp io/png_writer.cpp io/profile_plot.cpp io/render.cpp io/report.cpp

@@ -10,7 +10,7 @@ packages=(
   libembree-dev libeigen3-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libtomlplusplus-dev libcli11-dev
-  libpng-dev libtet1.5-dev
+  libpng-dev libtet1.5-dev libqhull-dev
   "$@"
 )
 

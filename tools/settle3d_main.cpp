@@ -251,7 +251,9 @@ int cmd_analyze(const AnalyzeArgs& args) {
     s3d::write_profile_csv(profile, out / (std::string("profile_") + s3d::axis_name(a) + ".csv"));
     s3d::write_profile_png(profile, out / (std::string("profile_") + s3d::axis_name(a) + ".png"));
   }
-  s3d::write_grain_csv(pack, contacts, analysis, out / "grains.csv");
+  const s3d::PackShapes shapes = s3d::analyze_shapes(pack, analysis.grain_volume_in_box);
+  x.shapes = &shapes;
+  s3d::write_grain_csv(pack, contacts, analysis, shapes, out / "grains.csv");
   s3d::write_analysis_json(pack, analysis, x, out / "analysis.json");
   if (!args.quiet) {
     std::cout << s3d::summary(pack, analysis);
@@ -267,6 +269,11 @@ int cmd_analyze(const AnalyzeArgs& args) {
                 window.lo[0], window.hi[0], window.lo[1], window.hi[1], window.lo[2], window.hi[2],
                 100.0 * x.window_porosity.porosity, x.window_contacts_mean);
     std::printf("contacts per grain: %.2f (all grains)\n", contacts.mean);
+    for (const s3d::ShapeGroup& g : shapes.groups)
+      std::printf("shape %s (%zu grains): sphericity %.3f, I/L %.3f, S/I %.3f, convexity %.4f; "
+                  "fabric: long axes F_yy %.3f, short axes F_yy %.3f (1/3 random, 1 all vertical)\n",
+                  g.name.c_str(), g.grains, g.sphericity.mean, g.elongation.mean, g.flatness.mean, g.convexity.mean,
+                  g.long_axes.f[1][1], g.short_axes.f[1][1]);
     std::cout << "written to " << out.string() << "\n";
   }
   return 0;
@@ -306,7 +313,11 @@ int cmd_export(const ExportArgs& args) {
   else if (f == "stl") s3d::write_stl(pack, out);
   else if (f == "stla") s3d::write_stl_ascii(pack, out);
   else if (f == "vtp") s3d::write_vtp(pack, out);
-  else if (f == "csv") s3d::write_grain_csv(pack, s3d::find_contacts(pack), s3d::analyze(pack), out);
+  else if (f == "csv") {
+    const s3d::PackAnalysis analysis = s3d::analyze(pack);
+    s3d::write_grain_csv(pack, s3d::find_contacts(pack), analysis,
+                         s3d::analyze_shapes(pack, analysis.grain_volume_in_box), out);
+  }
   else if (f == "raw") {
     s3d::VoxelOptions o;
     if (!(args.voxel > 0.0)) throw s3d::InputError("export --format raw needs --voxel SIZE_MM > 0");

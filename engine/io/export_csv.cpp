@@ -6,10 +6,12 @@
 namespace s3d {
 
 void write_grain_csv(const Pack& pack, const PackContacts& contacts, const PackAnalysis& analysis,
-                     const std::filesystem::path& path) {
+                     const PackShapes& shapes, const std::filesystem::path& path) {
   std::string out =
       "id,type,fraction,sieve_mm,volume_mm3,area_mm2,max_diameter_mm,cg_x,cg_y,cg_z,q_w,q_x,q_y,q_z,"
-      "contacts,on_floor,on_wall,stream_index,in_box,volume_in_box_mm3,area_in_box_mm2\n";
+      "contacts,on_floor,on_wall,stream_index,in_box,volume_in_box_mm3,area_in_box_mm2,"
+      "sphericity,extent_l_mm,extent_i_mm,extent_s_mm,elongation,flatness,convexity,"
+      "long_x,long_y,long_z,short_x,short_y,short_z,long_plunge_deg,short_from_vertical_deg\n";
   for (std::size_t g = 0; g < pack.grains.size(); ++g) {
     const PackGrain& p = pack.grains[g];
     const GrainKind& kind = pack.scene.grains[p.kind];
@@ -32,6 +34,18 @@ void write_grain_csv(const Pack& pack, const PackContacts& contacts, const PackA
     append_number(out, volume_in_box);
     out += ',';
     append_number(out, analysis.grain_area_in_box[g]);
+    const GrainShape& s = shapes.per_grain[g];
+    for (double v : {s.sphericity, s.extents_mm[0], s.extents_mm[1], s.extents_mm[2], s.elongation, s.flatness}) {
+      out += ',';
+      append_number(out, v);
+    }
+    out += ',';
+    if (s.convexity) append_number(out, *s.convexity);
+    for (double v : {s.long_axis[0], s.long_axis[1], s.long_axis[2], s.short_axis[0], s.short_axis[1], s.short_axis[2],
+                     s.long_axis_plunge_deg, s.short_axis_from_vertical_deg}) {
+      out += ',';
+      append_number(out, v);
+    }
     out += '\n';
   }
   write_file_atomically(path, out);

@@ -140,6 +140,42 @@ void write_analysis_json(const Pack& pack, const PackAnalysis& a, const Analysis
     j.end_array();
     j.end_object();
   }
+  if (x.shapes) {
+    auto statistic = [&](const char* name, const ShapeStatistic& s) {
+      j.key(name).begin_object();
+      j.key("mean").value(s.mean);
+      j.key("sd").value(s.sd);
+      j.end_object();
+    };
+    auto fabric = [&](const char* name, const FabricTensor& t) {
+      j.key(name).begin_object();
+      j.key("tensor").begin_array();
+      for (const auto& row : t.f) {
+        j.begin_array();
+        for (double v : row) j.value(v);
+        j.end_array();
+      }
+      j.end_array();
+      j.key("eigenvalues").begin_array();
+      for (double v : t.eigenvalues) j.value(v);
+      j.end_array();
+      j.end_object();
+    };
+    j.key("shapes").begin_array();
+    for (const ShapeGroup& g : x.shapes->groups) {
+      j.begin_object();
+      j.key("group").value(g.name);
+      j.key("grains").value(ull(g.grains));
+      statistic("sphericity", g.sphericity);
+      statistic("elongation", g.elongation);
+      statistic("flatness", g.flatness);
+      statistic("convexity", g.convexity);
+      fabric("long_axes_fabric", g.long_axes);
+      fabric("short_axes_fabric", g.short_axes);
+      j.end_object();
+    }
+    j.end_array();
+  }
   j.end_object();
   write_file_atomically(path, j.str());
 }

@@ -9,6 +9,7 @@
 
 #include "settle3d/analysis.h"
 #include "settle3d/contacts.h"
+#include "settle3d/grain_shape.h"
 #include "settle3d/pack.h"
 #include "settle3d/sections.h"
 
@@ -39,6 +40,7 @@ struct AnalysisExtras {
   RegionPorosity window_porosity;
   double window_contacts_mean = 0.0;
   const PackContacts* contacts = nullptr;
+  const PackShapes* shapes = nullptr;  // shape descriptors per kind and the fabric tensors
 };
 void write_analysis_json(const Pack& pack, const PackAnalysis& analysis, const AnalysisExtras& extras,
                          const std::filesystem::path& path);
@@ -50,9 +52,12 @@ std::string summary(const Pack& pack, const PackAnalysis& analysis);
 // CG, orientation quaternion, number of grain-grain contacts, floor and wall contact, stream
 // index, and what the analysis counts: in_box (1 when any volume lies inside the box) with the
 // volume and surface inside it (periodic images included). The in-box columns add up to the
-// report's grain volume and inner surface.
+// report's grain volume and inner surface. Then the shape descriptors (settle3d/grain_shape.h):
+// sphericity, principal extents L, I, S, elongation I/L, flatness S/I, convexity (empty when the
+// hull failed), long and short axis (unit vectors, y >= 0), long-axis plunge, short axis from
+// the vertical.
 void write_grain_csv(const Pack& pack, const PackContacts& contacts, const PackAnalysis& analysis,
-                     const std::filesystem::path& path);
+                     const PackShapes& shapes, const std::filesystem::path& path);
 
 // Porosity profile as CSV (position, porosity) and as a PNG plot.
 void write_profile_csv(const PorosityProfile& profile, const std::filesystem::path& path);
