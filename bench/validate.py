@@ -5,13 +5,16 @@ report.json, Table 3 (thin sections at 50 % of x, y, z) from `settle3d analyze` 
 
     bench/validate.py [--seeds 1-5] [--models all|t|NAME,...] [--threads N] [--out DIR]
 
-Reports are kept in DIR (default build/validation) and reused when present, so an interrupted
-study resumes where it stopped. Long: the 0.02-0.63 mm model takes minutes per seed.
+The runs are a sweep of the workflow (workflows/Snakefile, docs/sweeps.md): this script writes
+the sweep file, lets Snakemake run what is missing (one job at a time with N threads), and
+prints the tables from DIR/MODEL/seedS (default DIR build/validation), so an interrupted study
+resumes where it stopped. Needs Debian's snakemake. ~6 min on 2 cores.
 """
 import argparse
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 
@@ -53,23 +56,31 @@ def seeds_of(text):
     return [int(s) for s in text.split(",")]
 
 
-def run(binary, model, seed, threads, out_dir):
-    out = os.path.join(out_dir, f"{model}_s{seed}")
-    report = os.path.join(out, "report.json")
-    if not os.path.exists(report):
-        scene = os.path.join(ROOT, "scenes", model + ".toml")
-        cmd = [binary, "run", scene, "-o", out, "--seed", str(seed), "--quiet"]
-        if threads:
-            cmd += ["--threads", str(threads)]
-        print(f"running {model} seed {seed} ...", file=sys.stderr, flush=True)
-        subprocess.run(cmd, check=True)
-    with open(report) as f:
+def run_sweep(binary, models, seeds, threads, out_dir):
+    """The runs as a sweep of the workflow (workflows/Snakefile): one job per model and seed, run
+    one after another with `threads` each (so the times compare), finished runs kept."""
+    snakemake = shutil.which("snakemake")
+    if snakemake is None:
+        sys.exit("validate.py: needs Snakemake for the runs (apt-get install snakemake; docs/sweeps.md)")
+    os.makedirs(out_dir, exist_ok=True)
+    sweep_file = os.path.join(out_dir, "validate_sweep.yaml")
+    with open(sweep_file, "w") as f:
+        f.write("# written by bench/validate.py\nruns:\n")
+        for m in models:
+            f.write(f"  - scene: scenes/{m}.toml\n    seeds: [{', '.join(str(s) for s in seeds)}]\n")
+    cores = threads if threads > 0 else (os.cpu_count() or 1)
+    cmd = [snakemake, "-s", os.path.join(ROOT, "workflows", "Snakefile"), "--configfile", sweep_file,
+           "--config", f"out={os.path.abspath(out_dir)}", f"settle3d={os.path.abspath(binary)}", f"threads={cores}",
+           "--cores", str(cores), "--directory", out_dir, "--quiet", "rules"]
+    print("running:", " ".join(cmd), file=sys.stderr, flush=True)
+    subprocess.run(cmd, check=True)
+
+
+def load(out_dir, model, seed):
+    job = os.path.join(out_dir, model, f"seed{seed}")
+    with open(os.path.join(job, "report.json")) as f:
         data = json.load(f)
-    analysis = os.path.join(out, "analysis", "analysis.json")
-    if not os.path.exists(analysis):
-        cmd = [binary, "analyze", os.path.join(out, "pack.s3d"), "-o", os.path.join(out, "analysis"), "--quiet"]
-        subprocess.run(cmd, check=True)
-    with open(analysis) as f:
+    with open(os.path.join(job, "analysis", "analysis.json")) as f:
         data["analysis"] = json.load(f)
     return data
 
@@ -102,10 +113,8 @@ def main():
     seeds = seeds_of(args.seeds)
     os.makedirs(args.out, exist_ok=True)
 
-    rows = []
-    for m in models:
-        reps = [run(args.binary, m, s, args.threads, args.out) for s in seeds]
-        rows.append((m, reps))
+    run_sweep(args.binary, models, seeds, args.threads, args.out)
+    rows = [(m, [load(args.out, m, s) for s in seeds]) for m in models]
 
     n = len(seeds)
     print(f"Seeds {seeds[0]}-{seeds[-1]} ({n} runs per model); mean ± standard deviation.\n")

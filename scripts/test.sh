@@ -2,8 +2,9 @@
 # Quick start 2: set up, build, and run the whole test suite.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-# The consumers of the exports (tests/consumers): VTK's Python readers, meshio, TetGen.
-"$root/scripts/setup.sh" python3-numpy python3-vtk9 python3-meshio tetgen
+# The consumers of the exports (tests/consumers): VTK's Python readers, meshio, TetGen; and
+# Snakemake for the sweep workflow (tests/workflow).
+"$root/scripts/setup.sh" python3-numpy python3-vtk9 python3-meshio tetgen snakemake
 "$root/scripts/build.sh"
 jobs="$(nproc 2>/dev/null || echo 2)"
 cd "$root/build"

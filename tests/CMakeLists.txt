@@ -85,3 +85,14 @@ if(SYSTEM_PYTHON3)
     set_tests_properties(Consumers.${consumer} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
   endforeach()
 endif()
+
+# The sweep workflow (workflows/): its helpers, and the 4-run smoke sweep through Snakemake
+# (skipped, exit 77, when snakemake is not installed; scripts/test.sh installs it).
+if(SYSTEM_PYTHON3)
+  add_test(NAME Workflow.SweepHelpers
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/workflow/check_sweep.py helpers --root ${PROJECT_SOURCE_DIR})
+  add_test(NAME Workflow.LocalSweep
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/workflow/check_sweep.py local --root ${PROJECT_SOURCE_DIR}
+                   --settle3d $<TARGET_FILE:settle3d> --work ${CMAKE_CURRENT_BINARY_DIR}/workflow)
+  set_tests_properties(Workflow.LocalSweep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()
