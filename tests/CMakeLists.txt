@@ -95,4 +95,10 @@ if(SYSTEM_PYTHON3)
            COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/workflow/check_sweep.py local --root ${PROJECT_SOURCE_DIR}
                    --settle3d $<TARGET_FILE:settle3d> --work ${CMAKE_CURRENT_BINARY_DIR}/workflow)
   set_tests_properties(Workflow.LocalSweep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  # Through a one-node Slurm on this machine, when munge and slurm-wlm are installed (fixed ports:
+  # run alone).
+  add_test(NAME Workflow.SlurmSweep
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/workflow/check_sweep.py slurm --root ${PROJECT_SOURCE_DIR}
+                   --settle3d $<TARGET_FILE:settle3d> --work ${CMAKE_CURRENT_BINARY_DIR}/workflow_slurm)
+  set_tests_properties(Workflow.SlurmSweep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE)
 endif()

@@ -3,6 +3,7 @@
 
     check_sweep.py helpers --root REPO
     check_sweep.py local --root REPO --settle3d BIN --work DIR
+    check_sweep.py slurm --root REPO --settle3d BIN --work DIR
 
 helpers: the sweep file's expansion (products of overrides, seeds in the job paths), its errors
 (each names the file, the run and the key), the scene a run gets, and that the memory estimate
@@ -10,6 +11,9 @@ covers the peaks measured in docs/performance.md.
 local: the 4-run smoke sweep through Snakemake (`-j 2`): four rows gathered, each run the pack a
 direct `settle3d run` gives, nothing redone on a second call, only a lost run and the gathering
 redone, a bad sweep file refused. Exit 77 when snakemake is not installed.
+slurm: a one-node Slurm on this machine (workflows/slurm/local_slurm.sh), the smoke sweep through
+it with the profile workflows/profiles/slurm: each settle and analyze an sbatch job, the same
+packs as the local run. Exit 77 when Slurm, munge or snakemake is not installed.
 """
 import argparse
 import csv
@@ -136,14 +140,60 @@ def local(args):
     return 0
 
 
+def slurm(args):
+    tools = ["snakemake", "munged", "slurmctld", "slurmd", "sbatch", "scontrol"]
+    missing = [t for t in tools if shutil.which(t) is None]
+    if missing:
+        print(f"skipped: {', '.join(missing)} not installed (apt-get install snakemake munge slurm-wlm)")
+        return 77
+    shutil.rmtree(args.work, ignore_errors=True)
+    os.makedirs(args.work)
+    cluster = os.path.join(args.work, "cluster")
+    script = os.path.join(args.root, "workflows", "slurm", "local_slurm.sh")
+    r = subprocess.run([script, "start", cluster], capture_output=True, text=True)
+    if r.returncode != 0:
+        check(False, f"local Slurm starts (exit {r.returncode}): {r.stderr[-800:]}")
+        return 1
+    env = dict(os.environ, SLURM_CONF=os.path.join(cluster, "slurm.conf"))
+    try:
+        out = os.path.join(args.work, "sweep")
+        cmd = ["snakemake", "-s", os.path.join(args.root, "workflows", "Snakefile"), "--configfile",
+               os.path.join(args.root, "workflows", "sweeps", "smoke.yaml"), "--config", f"out={out}",
+               f"settle3d={args.settle3d}", "--profile", os.path.join(args.root, "workflows", "profiles", "slurm"),
+               "--directory", args.work, "--latency-wait", "10"]
+        r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
+        check(r.returncode == 0, f"the smoke sweep through Slurm (exit {r.returncode}) {r.stderr[-1500:] if r.returncode else ''}")
+        if r.returncode != 0:
+            return 1
+        jobs = subprocess.run(["scontrol", "show", "job", "-o"], capture_output=True, text=True, env=env).stdout
+        names = [w.split("=", 1)[1] for w in jobs.split() if w.startswith("JobName=")]
+        check(names.count("s3d-settle") == 4 and names.count("s3d-analyze") == 4,
+              f"4 settle and 4 analyze jobs ran as Slurm jobs: {sorted(names)}")
+        check(all("JobState=COMPLETED" in line for line in jobs.splitlines() if "JobName=s3d-" in line),
+              "every Slurm job completed")
+        with open(os.path.join(out, "summary.csv")) as f:
+            rows = list(csv.DictReader(f))
+        check(len(rows) == 4, f"summary.csv: {len(rows)} rows")
+        for row in rows:
+            direct = os.path.join(args.work, f"direct_{row['group']}_{row['seed']}")
+            subprocess.run([args.settle3d, "run", os.path.join(out, row["group"], f"seed{row['seed']}", "scene.toml"),
+                            "-o", direct, "--quiet"], check=True)
+            with open(os.path.join(direct, "report.json")) as f:
+                expected = json.load(f)["pack_hash"]
+            check(row["pack_hash"] == expected, f"{row['group']} seed {row['seed']}: the Slurm job's pack = a local run's")
+    finally:
+        subprocess.run([script, "stop", cluster], capture_output=True)
+    return 0
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("what", choices=["helpers", "local"])
+    p.add_argument("what", choices=["helpers", "local", "slurm"])
     p.add_argument("--root", required=True)
     p.add_argument("--settle3d")
     p.add_argument("--work")
     args = p.parse_args()
-    code = helpers(args) if args.what == "helpers" else local(args)
+    code = {"helpers": helpers, "local": local, "slurm": slurm}[args.what](args)
     if code == 77:
         return 77
     print(f"{len(failures)} check(s) failed" if failures else "all checks hold")
