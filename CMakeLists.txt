@@ -41,9 +41,35 @@ set_target_properties(tetgen::tetgen PROPERTIES
   INTERFACE_INCLUDE_DIRECTORIES "${TETGEN_INCLUDE_DIR}"
   INTERFACE_COMPILE_DEFINITIONS TETLIBRARY)
 
+# `import settle3d` (python/, docs/python.md), on when Debian's pybind11 and Python headers are
+# there. Debian's python3 is preferred over others on the PATH: its python3-numpy and
+# python3-pytest are the ones the tests use.
+option(SETTLE3D_BUILD_PYTHON "Build the Python module (needs pybind11-dev, python3-dev)" ON)
+if(SETTLE3D_BUILD_PYTHON)
+  if(NOT Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG QUIET)
+  if(Python_FOUND AND pybind11_FOUND)
+    # The engine's static libraries go into the module too.
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    # Relative to the install prefix: /usr/local/lib/python3.X/dist-packages is on Debian's sys.path.
+    set(SETTLE3D_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
+        CACHE PATH "where `cmake --install` puts the module, relative to CMAKE_INSTALL_PREFIX")
+  else()
+    message(STATUS "settle3d: Python module off (pybind11-dev or python3-dev not found)")
+    set(SETTLE3D_BUILD_PYTHON OFF)
+  endif()
+endif()
+
 add_subdirectory(kernels)
 add_subdirectory(engine)
 add_subdirectory(tools)
+if(SETTLE3D_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(SETTLE3D_BUILD_TESTS)
   enable_testing()

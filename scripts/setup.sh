@@ -11,6 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libtomlplusplus-dev libcli11-dev
   libpng-dev libtet1.5-dev libqhull-dev
+  pybind11-dev python3-dev python3-numpy
   "$@"
 )
 

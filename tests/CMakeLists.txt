@@ -102,3 +102,18 @@ if(SYSTEM_PYTHON3)
                    --settle3d $<TARGET_FILE:settle3d> --work ${CMAKE_CURRENT_BINARY_DIR}/workflow_slurm)
   set_tests_properties(Workflow.SlurmSweep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE)
 endif()
+
+# `import settle3d` (python/), tested with Debian's pytest against the command line's output.
+if(SETTLE3D_BUILD_PYTHON)
+  add_test(NAME Python.Module
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.Module PROPERTIES TIMEOUT 900
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python/settle3d_pkg;SETTLE3D_BINARY=$<TARGET_FILE:settle3d>;SETTLE3D_SCENES=${PROJECT_SOURCE_DIR}/scenes")
+endif()
+if(SETTLE3D_BUILD_PYTHON)
+  # The example script end to end, at a coarse voxel (skipped without scipy and matplotlib).
+  add_test(NAME Python.Example
+           COMMAND sh -c "${Python_EXECUTABLE} -c 'import scipy, matplotlib' 2>/dev/null || exit 77; ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/pore_sizes.py --voxel 0.03 -o ${CMAKE_CURRENT_BINARY_DIR}/pore_sizes.png")
+  set_tests_properties(Python.Example PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python/settle3d_pkg")
+endif()

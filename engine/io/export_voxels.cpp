@@ -466,6 +466,21 @@ void apply_voxel_preset(VoxelOptions& options, VoxelConsumer consumer) {
   }
 }
 
+VoxelImage voxelize(const Pack& pack, const VoxelOptions& options) {
+  VoxelOptions plain = options;
+  plain.labels = VoxelOptions::Labels::none;
+  const Grid grid = make_grid(pack.scene, plain);
+  const Images images = voxelise(pack, plain, grid);
+  VoxelImage image;
+  image.dims = grid.dims;
+  image.voxel_mm = grid.voxel;
+  for (int a = 0; a < 3; ++a) image.first_centre_mm[a] = grid.centre[a].front();
+  const auto* bytes = reinterpret_cast<const std::uint8_t*>(images.solid.bytes.get());
+  image.values.assign(bytes, bytes + images.solid.size);
+  image.porosity = static_cast<double>(grid.count() - images.solid_count) / static_cast<double>(grid.count());
+  return image;
+}
+
 VoxelResult write_voxels(const Pack& pack, const VoxelOptions& options, const std::filesystem::path& base) {
   const Grid grid = make_grid(pack.scene, options);  // all refusals happen before any file is touched
   const Images images = voxelise(pack, options, grid);

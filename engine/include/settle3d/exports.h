@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "settle3d/analysis.h"
 #include "settle3d/contacts.h"
@@ -110,5 +111,17 @@ struct VoxelResult {
 // uint32, or type id + 1 as uint8, 0 for pore). Throws InputError for voxel_mm <= 0 or a grid
 // larger than max_voxels.
 VoxelResult write_voxels(const Pack& pack, const VoxelOptions& options, const std::filesystem::path& base);
+
+// The same image in memory (the Python module's Pack.voxels): values[i + nx (j + ny k)] is the
+// voxel at x index i, y index j, z index k, pore_value for pore; voxel centres at
+// first_centre_mm + voxel_mm * (i, j, k). Labels are not made here.
+struct VoxelImage {
+  std::array<std::uint64_t, 3> dims{};
+  double voxel_mm = 0.0;
+  std::array<double, 3> first_centre_mm{};
+  std::vector<std::uint8_t> values;
+  double porosity = 0.0;
+};
+VoxelImage voxelize(const Pack& pack, const VoxelOptions& options);
 
 }  // namespace s3d

@@ -1,0 +1,68 @@
+"""settle3d: artificial porous rock grain by grain (Bloecher & Zimmermann 2008). Lengths in mm."""
+from os import PathLike
+from typing import Any, Callable, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class SceneError(ValueError):
+    """A scene, pack file or option is invalid."""
+    file: str  # the file, or '<dict>' for Scene.from_dict
+    key: str  # the key (or line) the message is about
+    message: str  # what is wrong
+
+class Scene:
+    """A scene: box, run settings and grain kinds (the TOML file's content)."""
+    @staticmethod
+    def load(path: str | PathLike[str]) -> Scene: ...
+    @staticmethod
+    def from_dict(data: dict[str, Any]) -> Scene: ...
+    @property
+    def box_size_mm(self) -> tuple[float, float, float]: ...
+    @property
+    def box_origin_mm(self) -> tuple[float, float, float]: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def refinement(self) -> int: ...
+    @property
+    def grain_types(self) -> list[str]: ...
+    @property
+    def text(self) -> str: ...
+
+class Pack:
+    """A settled pack: the scene and every grain exactly (pack.s3d)."""
+    @staticmethod
+    def load(path: str | PathLike[str]) -> Pack: ...
+    def save(self, path: str | PathLike[str]) -> None: ...
+    def __len__(self) -> int: ...
+    @property
+    def scene(self) -> Scene: ...
+    @property
+    def vertices(self) -> npt.NDArray[np.float64]:
+        """(grains, vertices per grain, 3), a read-only view of the pack's buffer."""
+    @property
+    def triangles(self) -> npt.NDArray[np.uint32]:
+        """(triangles, 3) local vertex indices shared by every grain."""
+    @property
+    def grains(self) -> dict[str, Any]:
+        """Per-grain arrays: id, type, type_names, fraction, sieve_diameter_mm, volume_mm3,
+        area_mm2, max_diameter_mm, mass_g, cg_mm (n, 3), orientation_wxyz (n, 4), stream_index."""
+    @property
+    def stop_reason(self) -> str: ...
+    @property
+    def pack_hash(self) -> str: ...
+    def analyze(self) -> dict[str, Any]: ...
+    def voxels(self, size_mm: float, pore_value: int = 1) -> npt.NDArray[np.uint8]:
+        """(nx, ny, nz): axis 0 = x, 1 = y (vertical), 2 = z."""
+
+def run(
+    scene: Scene,
+    seed: Optional[int] = None,
+    threads: Optional[int] = None,
+    max_grains: Optional[int] = None,
+    progress: Optional[Callable[[dict[str, float]], None]] = None,
+    kernels: str = "batched",
+) -> Pack: ...

@@ -1,0 +1,384 @@
+// `import settle3d`: scenes, runs and packs from Python, with numpy arrays (docs/python.md).
+// Like tools/, this calls the public engine API only (engine/include/settle3d).
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <atomic>
+#include <cctype>
+#include <chrono>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "settle3d/analysis.h"
+#include "settle3d/errors.h"
+#include "settle3d/exports.h"
+#include "settle3d/pack.h"
+#include "settle3d/pack_file.h"
+#include "settle3d/scene.h"
+#include "settle3d/simulation.h"
+#include "settle3d/version.h"
+
+namespace py = pybind11;
+
+namespace {
+
+// ---- Scene.from_dict: the dict as TOML text, then the same parser as for files ----------------
+
+toml::array to_toml_array(const py::list& list, const std::string& key);
+
+void put(toml::table& table, const std::string& key, const py::handle& value);
+
+toml::table to_toml_table(const py::dict& dict, const std::string& prefix) {
+  toml::table table;
+  for (auto item : dict) {
+    if (!py::isinstance<py::str>(item.first))
+      throw s3d::InputError("<dict>: " + prefix + ": keys must be strings");
+    const std::string key = item.first.cast<std::string>();
+    put(table, prefix.empty() ? key : prefix + "." + key, item.second);
+  }
+  return table;
+}
+
+template <typename Container, typename Adder>
+void add_value(const std::string& key, const py::handle& value, Adder&& adder) {
+  if (py::isinstance<py::bool_>(value))
+    adder(value.cast<bool>());
+  else if (py::isinstance<py::int_>(value))
+    adder(value.cast<std::int64_t>());
+  else if (py::isinstance<py::float_>(value))
+    adder(value.cast<double>());
+  else if (py::isinstance<py::str>(value))
+    adder(value.cast<std::string>());
+  else if (py::isinstance<py::dict>(value))
+    adder(to_toml_table(value.cast<py::dict>(), key));
+  else if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value))
+    adder(to_toml_array(py::list(py::reinterpret_borrow<py::object>(value)), key));
+  else
+    throw s3d::InputError("<dict>: " + key + ": " + std::string(py::str(value.get_type().attr("__name__"))) +
+                          " is not a TOML value (use numbers, strings, booleans, lists and dicts)");
+}
+
+void put(toml::table& table, const std::string& key, const py::handle& value) {
+  const std::string leaf = key.substr(key.rfind('.') == std::string::npos ? 0 : key.rfind('.') + 1);
+  add_value<toml::table>(key, value, [&](auto&& v) { table.insert_or_assign(leaf, std::forward<decltype(v)>(v)); });
+}
+
+toml::array to_toml_array(const py::list& list, const std::string& key) {
+  toml::array array;
+  for (auto item : list) add_value<toml::array>(key, item, [&](auto&& v) { array.push_back(std::forward<decltype(v)>(v)); });
+  return array;
+}
+
+// ---- errors ---------------------------------------------------------------------------------
+
+// An InputError's message is "FILE[:LINE]: KEY: what is wrong"; SceneError carries the parts.
+PyObject* scene_error_type = nullptr;
+
+[[noreturn]] void raise_scene_error(std::string message) {
+  // A dict has no lines worth naming: "<dict>:12: key: ..." becomes "<dict>: key: ...".
+  if (message.rfind("<dict>:", 0) == 0) {
+    std::size_t end = 7;
+    while (end < message.size() && std::isdigit(static_cast<unsigned char>(message[end]))) ++end;
+    if (end > 7 && end < message.size() && message[end] == ':') message.erase(6, end - 6);
+  }
+  py::object error = py::reinterpret_borrow<py::object>(scene_error_type)(message);
+  std::string file, key, what = message;
+  const auto first = message.find(": ");
+  if (first != std::string::npos) {
+    file = message.substr(0, first);
+    const auto second = message.find(": ", first + 2);
+    if (second != std::string::npos) {
+      key = message.substr(first + 2, second - first - 2);
+      what = message.substr(second + 2);
+    } else {
+      what = message.substr(first + 2);
+    }
+  }
+  error.attr("file") = file;
+  error.attr("key") = key;
+  error.attr("message") = what;
+  PyErr_SetObject(scene_error_type, error.ptr());
+  throw py::error_already_set();
+}
+
+template <typename F>
+auto located(F&& f) {
+  try {
+    return f();
+  } catch (const s3d::InputError& e) {
+    raise_scene_error(e.what());
+  }
+}
+
+// ---- numpy views of a Pack ------------------------------------------------------------------
+
+py::array_t<double> vertices_view(const py::object& self) {
+  const s3d::Pack& pack = self.cast<const s3d::Pack&>();
+  const auto n = static_cast<py::ssize_t>(pack.grains.size());
+  const auto v = static_cast<py::ssize_t>(pack.vertices_per_grain);
+  // A view into the Pack's own buffer, kept alive by the Pack object (no copy).
+  auto array = py::array_t<double>({n, v, py::ssize_t{3}},
+                                   {static_cast<py::ssize_t>(v * 3 * sizeof(double)), static_cast<py::ssize_t>(3 * sizeof(double)),
+                                    static_cast<py::ssize_t>(sizeof(double))},
+                                   pack.vertices.data(), self);
+  array.attr("setflags")(py::arg("write") = false);
+  return array;
+}
+
+py::dict grain_table(const s3d::Pack& pack) {
+  const auto n = static_cast<py::ssize_t>(pack.grains.size());
+  py::array_t<std::uint32_t> id(n), type(n), fraction(n);
+  py::array_t<double> sieve(n), volume(n), area(n), max_diameter(n), mass(n);
+  py::array_t<double> cg({n, py::ssize_t{3}}), orientation({n, py::ssize_t{4}});
+  py::array_t<std::uint64_t> stream(n);
+  auto c = cg.mutable_unchecked<2>();
+  auto q = orientation.mutable_unchecked<2>();
+  for (py::ssize_t g = 0; g < n; ++g) {
+    const s3d::PackGrain& p = pack.grains[static_cast<std::size_t>(g)];
+    id.mutable_at(g) = static_cast<std::uint32_t>(g);
+    type.mutable_at(g) = p.kind;
+    fraction.mutable_at(g) = p.fraction;
+    sieve.mutable_at(g) = p.sieve_diameter;
+    volume.mutable_at(g) = p.volume;
+    area.mutable_at(g) = p.area;
+    max_diameter.mutable_at(g) = p.max_diameter;
+    mass.mutable_at(g) = p.mass_g;
+    stream.mutable_at(g) = p.stream_index;
+    for (int k = 0; k < 3; ++k) c(g, k) = p.cg[k];
+    for (int k = 0; k < 4; ++k) q(g, k) = p.orientation[k];
+  }
+  py::list type_names;
+  for (const auto& kind : pack.scene.grains) type_names.append(kind.type);
+  py::dict d;
+  d["id"] = id;
+  d["type"] = type;
+  d["type_names"] = type_names;
+  d["fraction"] = fraction;
+  d["sieve_diameter_mm"] = sieve;
+  d["volume_mm3"] = volume;
+  d["area_mm2"] = area;
+  d["max_diameter_mm"] = max_diameter;
+  d["mass_g"] = mass;
+  d["cg_mm"] = cg;
+  d["orientation_wxyz"] = orientation;
+  d["stream_index"] = stream;
+  return d;
+}
+
+py::object json_loads(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
+
+// ---- run ------------------------------------------------------------------------------------
+
+s3d::Pack run(const s3d::Scene& scene, std::optional<std::uint64_t> seed, std::optional<int> threads,
+              std::optional<std::uint64_t> max_grains, const std::optional<py::function>& progress,
+              const std::string& kernels) {
+  s3d::RunOptions options;
+  options.seed = seed;
+  options.max_grains = max_grains;
+  if (threads) {
+    if (*threads < 0) throw py::value_error("threads: must be 0 (all cores) or more, got " + std::to_string(*threads));
+    options.threads = *threads;
+  }
+  bool known = false;
+  for (const s3d::KernelVariant v : {s3d::KernelVariant::batched, s3d::KernelVariant::batched_sse2,
+                                     s3d::KernelVariant::batched_avx2, s3d::KernelVariant::reference})
+    if (kernels == s3d::kernel_variant_name(v)) {
+      options.kernels = v;
+      known = true;
+    }
+  if (!known) throw py::value_error("kernels: unknown variant \"" + kernels + "\" (batched, batched-sse2, batched-avx2, reference)");
+  if (!s3d::kernel_variant_supported(options.kernels)) throw py::value_error("kernels: " + kernels + ": not supported by this CPU");
+
+  // The run goes on a thread of its own while this (Python's main) thread, without the GIL,
+  // wakes every 0.2 s to pass the latest progress to the callback and to look at Python's
+  // signal flag: Ctrl-C stops the run after the grains in flight, and the grains settled so far
+  // come back (PyErr_CheckSignals sees signals only on the main thread).
+  std::atomic<bool> stop{false};
+  options.stop = &stop;
+  options.progress_interval_s = 0.2;
+  std::mutex latest_mutex;
+  s3d::Progress latest;
+  bool have_latest = false;
+  options.progress = [&](const s3d::Progress& p) {
+    std::lock_guard<std::mutex> lock(latest_mutex);
+    latest = p;
+    have_latest = true;
+  };
+  s3d::Pack pack;
+  std::optional<std::string> input_error;
+  std::exception_ptr failure;
+  std::unique_ptr<py::error_already_set> callback_error;
+  {
+    py::gil_scoped_release release;
+    std::promise<void> done;
+    std::future<void> finished = done.get_future();
+    std::thread worker([&] {
+      try {
+        pack = s3d::run_scene(scene, options);
+      } catch (const s3d::InputError& e) {
+        input_error = e.what();
+      } catch (...) {
+        failure = std::current_exception();
+      }
+      done.set_value();
+    });
+    while (finished.wait_for(std::chrono::milliseconds(200)) != std::future_status::ready) {
+      py::gil_scoped_acquire gil;
+      if (PyErr_CheckSignals() != 0) {
+        PyErr_Clear();  // KeyboardInterrupt: stop, and return what has settled
+        stop = true;
+        continue;
+      }
+      s3d::Progress p;
+      {
+        std::lock_guard<std::mutex> lock(latest_mutex);
+        if (!have_latest) continue;
+        p = latest;
+      }
+      if (progress && !callback_error) {
+        try {
+          (*progress)(py::dict(py::arg("settled") = p.settled, py::arg("generated") = p.generated,
+                               py::arg("fill_height_mm") = p.fill_height, py::arg("elapsed_s") = p.elapsed_s));
+        } catch (py::error_already_set& e) {
+          // Ctrl-C while the callback's Python code ran lands here: an interrupt like any other.
+          if (!e.matches(PyExc_KeyboardInterrupt)) callback_error = std::make_unique<py::error_already_set>(std::move(e));
+          stop = true;
+        }
+      }
+    }
+    worker.join();
+  }
+  if (input_error) raise_scene_error(*input_error);
+  if (failure) std::rethrow_exception(failure);
+  if (callback_error) throw std::move(*callback_error);
+  if (pack.stats.stop_reason == "interrupted") {
+    py::module_::import("warnings").attr("warn")(
+        "settle3d.run: interrupted (Ctrl-C); the pack holds the " + std::to_string(pack.grains.size()) +
+        " grains settled so far (stop_reason 'interrupted'); save it and resume with the command line's --resume");
+  }
+  return pack;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(settle3d, m) {
+  m.doc() =
+      "settle3d: artificial porous rock grain by grain (Bloecher & Zimmermann 2008).\n\n"
+      "Scene.load(path) or Scene.from_dict({...}) -> run(scene) -> Pack; Pack.load/save, numpy\n"
+      "arrays of its grains, analyze() and voxels(). Lengths in mm. See docs/python.md.";
+  m.attr("__version__") = s3d::kVersion;
+
+  static py::exception<s3d::InputError> scene_error(m, "SceneError", PyExc_ValueError);
+  scene_error.doc() =
+      "A scene, pack file or option is invalid. Attributes: file (the file or '<dict>'), key (the\n"
+      "key or line, as in the message), message (what is wrong). str(e) is the whole message.";
+  scene_error_type = scene_error.ptr();
+
+  py::class_<s3d::Scene>(m, "Scene", "A scene: box, run settings and grain kinds (the TOML file's content).")
+      .def_static(
+          "load", [](const std::filesystem::path& path) { return located([&] { return s3d::load_scene(path); }); },
+          py::arg("path"), "Reads a scene file (TOML). Raises SceneError naming the file, line and key.")
+      .def_static(
+          "from_dict",
+          [](const py::dict& d) {
+            return located([&] {
+              std::ostringstream text;
+              text << to_toml_table(d, "");
+              return s3d::parse_scene(text.str(), "<dict>");
+            });
+          },
+          py::arg("data"),
+          "A scene from a dict with the file's keys, e.g. {'box': {'size': [3, 3, 3]}, 'run': {...},\n"
+          "'grain': [{'type': 'quartz', 'mass_percent': {'medium_sand': 100.0}}]}. Same checks and\n"
+          "messages as a file (file '<dict>').")
+      .def_property_readonly("box_size_mm", [](const s3d::Scene& s) { return s.box_size; })
+      .def_property_readonly("box_origin_mm", [](const s3d::Scene& s) { return s.box_origin; })
+      .def_property_readonly("seed", [](const s3d::Scene& s) { return s.seed; })
+      .def_property_readonly("refinement", [](const s3d::Scene& s) { return s.refinement; })
+      .def_property_readonly("grain_types", [](const s3d::Scene& s) {
+        std::vector<std::string> t;
+        for (const auto& k : s.grains) t.push_back(k.type);
+        return t;
+      })
+      .def_property_readonly("text", [](const s3d::Scene& s) { return s.text; }, "The scene's TOML text.")
+      .def("__repr__", [](const s3d::Scene& s) {
+        std::ostringstream r;
+        r << "<settle3d.Scene " << s.source.string() << ": box " << s.box_size[0] << " x " << s.box_size[1] << " x "
+          << s.box_size[2] << " mm, refinement " << s.refinement << ", seed " << s.seed << ">";
+        return r.str();
+      });
+
+  py::class_<s3d::Pack>(m, "Pack", "A settled pack: the scene and every grain exactly (pack.s3d).")
+      .def_static(
+          "load", [](const std::filesystem::path& path) { return located([&] { return s3d::read_pack_file(path); }); },
+          py::arg("path"), "Reads pack.s3d. Raises SceneError for a missing, corrupt or newer file.")
+      .def(
+          "save", [](const s3d::Pack& p, const std::filesystem::path& path) { located([&] { s3d::write_pack_file(p, path); }); },
+          py::arg("path"), "Writes pack.s3d (to a temporary name, then renamed: never half-written).")
+      .def_property_readonly("scene", [](const s3d::Pack& p) { return p.scene; })
+      .def("__len__", [](const s3d::Pack& p) { return p.grains.size(); })
+      .def_property_readonly("vertices", &vertices_view,
+                             "float64 array (grains, vertices per grain, 3), mm: a read-only view of the pack's own\n"
+                             "buffer (no copy); every grain shares the triangles.")
+      .def_property_readonly(
+          "triangles",
+          [](const s3d::Pack& p) {
+            py::array_t<std::uint32_t> t({static_cast<py::ssize_t>(p.triangles.size()), py::ssize_t{3}});
+            auto a = t.mutable_unchecked<2>();
+            for (std::size_t i = 0; i < p.triangles.size(); ++i)
+              for (int k = 0; k < 3; ++k) a(static_cast<py::ssize_t>(i), k) = p.triangles[i][k];
+            return t;
+          },
+          "uint32 array (triangles, 3): local vertex indices, counter-clockwise seen from outside.")
+      .def_property_readonly("grains", &grain_table,
+                             "Per-grain table as a dict of arrays: id, type (index into type_names), fraction,\n"
+                             "sieve_diameter_mm, volume_mm3, area_mm2, max_diameter_mm, mass_g, cg_mm (n, 3),\n"
+                             "orientation_wxyz (n, 4), stream_index.")
+      .def_property_readonly("stop_reason", [](const s3d::Pack& p) { return p.stats.stop_reason; },
+                             "'full', 'max_grains' or 'interrupted'.")
+      .def_property_readonly("pack_hash", [](const s3d::Pack& p) { return s3d::pack_hash_hex(p); })
+      .def(
+          "analyze",
+          [](const s3d::Pack& p) {
+            py::dict d = json_loads(s3d::report_json(p, s3d::analyze(p)));
+            return d;
+          },
+          "The analysis of the box as a dict, the figures of report.json: porosities, inner surface,\n"
+          "sorting, mass spectrum, run counters (the command line's `analyze` adds sections, window\n"
+          "and contacts).")
+      .def(
+          "voxels",
+          [](const s3d::Pack& p, double size_mm, int pore_value) {
+            s3d::VoxelOptions o;
+            o.voxel_mm = size_mm;
+            o.pore_value = pore_value;
+            auto image = std::make_unique<s3d::VoxelImage>(
+                located([&] { py::gil_scoped_release r; return s3d::voxelize(p, o); }));
+            const auto nx = static_cast<py::ssize_t>(image->dims[0]), ny = static_cast<py::ssize_t>(image->dims[1]),
+                       nz = static_cast<py::ssize_t>(image->dims[2]);
+            std::uint8_t* data = image->values.data();
+            py::capsule owner(image.release(), [](void* q) { delete static_cast<s3d::VoxelImage*>(q); });
+            // Axes (x, y, z) = (i, j, k): strides over the x-fastest buffer, no copy.
+            return py::array_t<std::uint8_t>({nx, ny, nz}, {py::ssize_t{1}, nx, nx * ny}, data, owner);
+          },
+          py::arg("size_mm"), py::arg("pore_value") = 1,
+          "uint8 voxel image, shape (nx, ny, nz), axis 0 = x, 1 = y (vertical), 2 = z; pore_value\n"
+          "(default 1: PoreSpy's True = pore) for pore, the other value for grain. Each voxel by its\n"
+          "centre, exactly; centres at box origin + (i + 0.5) * size_mm.");
+
+  m.def("run", &run, py::arg("scene"), py::arg("seed") = py::none(), py::arg("threads") = py::none(),
+        py::arg("max_grains") = py::none(), py::arg("progress") = py::none(), py::arg("kernels") = "batched",
+        "Settles the scene's grains and returns the Pack.\n\n"
+        "seed, max_grains: override the scene's; threads: 0 or None = all cores (the pack is the same\n"
+        "for any count); progress: called about every 0.2 s with a dict (settled, generated,\n"
+        "fill_height_mm, elapsed_s). The GIL is released while settling. Ctrl-C stops the run after\n"
+        "the grains in flight and returns the pack so far (stop_reason 'interrupted', with a\n"
+        "warning), so nothing is lost; an exception in progress stops the run and is raised.");
+}

@@ -1,0 +1,199 @@
+"""pytest tests of `import settle3d` (python/settle3d_module.cpp), run by ctest as Python.Module
+with the module of this build on PYTHONPATH, SETTLE3D_BINARY (the command-line tool) and
+SETTLE3D_SCENES. Each compares with what the command line writes, not with the module itself."""
+import csv
+import json
+import os
+import signal
+import subprocess
+import threading
+import warnings
+
+import numpy as np
+import pytest
+
+import settle3d
+
+BINARY = os.environ["SETTLE3D_BINARY"]
+SCENES = os.environ["SETTLE3D_SCENES"]
+
+
+def scene_path(name):
+    return os.path.join(SCENES, name)
+
+
+def cli(*args):
+    subprocess.run([BINARY, *args], check=True, capture_output=True)
+
+
+@pytest.fixture(scope="module")
+def default_pack():
+    return settle3d.run(settle3d.Scene.load(scene_path("default.toml")), threads=2)
+
+
+def test_pack_is_the_command_lines(default_pack, tmp_path):
+    cli("run", scene_path("default.toml"), "-o", str(tmp_path / "cli"), "--quiet", "--threads", "1")
+    with open(tmp_path / "cli" / "report.json") as f:
+        report = json.load(f)
+    assert default_pack.pack_hash == report["pack_hash"]
+    assert default_pack.stop_reason == "full"
+    analysis = default_pack.analyze()
+    assert analysis["porosity_total"] == report["porosity_total"]
+    assert analysis["grains"] == report["grains"]
+
+
+def test_arrays_equal_the_exported_grain_list(default_pack, tmp_path):
+    default_pack.save(tmp_path / "pack.s3d")
+    cli("analyze", str(tmp_path / "pack.s3d"), "-o", str(tmp_path / "an"), "--quiet")
+    with open(tmp_path / "an" / "grains.csv") as f:
+        rows = list(csv.DictReader(f))
+    g = default_pack.grains
+    assert len(rows) == len(default_pack) == len(g["id"])
+    assert np.array_equal(g["volume_mm3"], [float(r["volume_mm3"]) for r in rows])
+    assert np.array_equal(g["sieve_diameter_mm"], [float(r["sieve_mm"]) for r in rows])
+    assert np.array_equal(g["cg_mm"], [[float(r["cg_x"]), float(r["cg_y"]), float(r["cg_z"])] for r in rows])
+    assert np.array_equal(g["orientation_wxyz"], [[float(r[k]) for k in ("q_w", "q_x", "q_y", "q_z")] for r in rows])
+    assert [g["type_names"][t] for t in g["type"]] == [r["type"] for r in rows]
+    # Vertices: a read-only view (no copy) whose grains enclose their volumes.
+    v = default_pack.vertices
+    assert v.shape == (len(rows), v.shape[1], 3) and not v.flags.writeable and not v.flags.owndata
+    t = default_pack.triangles.astype(np.int64)
+    a, b, c = v[:, t[:, 0]], v[:, t[:, 1]], v[:, t[:, 2]]
+    volume = np.einsum("gti,gti->gt", a, np.cross(b, c)).sum(axis=1) / 6.0
+    assert np.allclose(volume, g["volume_mm3"], rtol=1e-12)
+
+
+def test_save_load_round_trip(default_pack, tmp_path):
+    default_pack.save(tmp_path / "p.s3d")
+    q = settle3d.Pack.load(tmp_path / "p.s3d")
+    assert q.pack_hash == default_pack.pack_hash
+    assert np.array_equal(q.vertices, default_pack.vertices)
+    assert q.scene.text == default_pack.scene.text
+    assert not any(name.endswith(".tmp") for name in os.listdir(tmp_path))
+
+
+def test_voxel_porosity_is_the_reports(default_pack):
+    report = default_pack.analyze()
+    image = default_pack.voxels(0.02)
+    nx, ny, nz = (round(s / 0.02) for s in default_pack.scene.box_size_mm)
+    assert image.shape == (nx, ny, nz) and image.dtype == np.uint8
+    assert abs(image.mean() - report["porosity_total"]) < 1e-3  # voxel error at 0.02 mm: 1.7e-5
+    assert np.array_equal(default_pack.voxels(0.02, pore_value=0), 1 - image)  # the complement
+
+
+def test_voxel_axes_are_x_y_z(default_pack, tmp_path):
+    """Slab porosities of the image along each axis against the command line's exact profiles
+    (30 slabs of 0.1 mm = 5 voxels): a swapped axis would move the floor's and walls' loose
+    layers to another axis."""
+    default_pack.save(tmp_path / "pack.s3d")
+    cli("analyze", str(tmp_path / "pack.s3d"), "-o", str(tmp_path / "an"), "--quiet", "--slabs", "30")
+    image = default_pack.voxels(0.02).astype(float)
+    for axis, name in enumerate("xyz"):
+        with open(tmp_path / "an" / f"profile_{name}.csv") as f:
+            exact = np.array([float(r["porosity"]) for r in csv.DictReader(f)])
+        others = tuple(k for k in range(3) if k != axis)
+        slabs = image.mean(axis=others).reshape(30, 5).mean(axis=1)
+        assert np.max(np.abs(slabs - exact)) < 0.03, (name, np.max(np.abs(slabs - exact)))
+
+
+def test_from_dict_is_the_file(tmp_path):
+    with open(scene_path("quartz_medium_t.toml"), "rb") as f:
+        import tomllib
+        data = tomllib.load(f)
+    a = settle3d.run(settle3d.Scene.from_dict(data), threads=1)
+    b = settle3d.run(settle3d.Scene.load(scene_path("quartz_medium_t.toml")), threads=1)
+    assert a.pack_hash == b.pack_hash
+
+
+@pytest.mark.parametrize("data, key, words", [
+    ({"box": {"size": [3, 3, -1]}, "grain": [{"type": "quartz", "mass_percent": {"medium_sand": 100.0}}]},
+     "box.size", "positive"),
+    ({"box": {"size": [3, 3, 3]}, "grain": [{"type": "granite", "mass_percent": {"medium_sand": 100.0}}]},
+     "grain[0].type", "unknown grain type"),
+    ({"box": {"size": [3, 3, 3]}, "run": {"refinment": 1}, "grain": [{"type": "quartz", "mass_percent": {"medium_sand": 100.0}}]},
+     "run.refinment", "unknown"),
+])
+def test_scene_errors_name_key_and_problem(data, key, words):
+    with pytest.raises(settle3d.SceneError) as e:
+        settle3d.Scene.from_dict(data)
+    assert e.value.file == "<dict>" and e.value.key == key and words in e.value.message, str(e.value)
+    assert str(e.value).startswith(f"<dict>: {key}: ")
+
+
+def test_file_errors(tmp_path):
+    with pytest.raises(settle3d.SceneError, match="no such file"):
+        settle3d.Scene.load(tmp_path / "missing.toml")
+    bad = tmp_path / "bad.s3d"
+    bad.write_bytes(b"not a pack")
+    with pytest.raises(settle3d.SceneError) as e:
+        settle3d.Pack.load(bad)
+    assert str(bad) in str(e.value)
+    with pytest.raises(ValueError, match="kernels"):
+        settle3d.run(settle3d.Scene.load(scene_path("default.toml")), kernels="fast")
+    with pytest.raises(ValueError, match="threads"):
+        settle3d.run(settle3d.Scene.load(scene_path("default.toml")), threads=-1)
+
+
+def test_progress_runs_without_the_gil():
+    """The GIL is released while settling: a Python thread keeps counting, and the progress
+    callback sees the run advance."""
+    scene = settle3d.Scene.load(scene_path("quartz_fine_medium_tr.toml"))
+    ticks, seen = [0], []
+    done = threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks[0] += 1
+
+    t = threading.Thread(target=count)
+    t.start()
+    try:
+        pack = settle3d.run(scene, threads=1, max_grains=1500, progress=seen.append)
+    finally:
+        done.set()
+        t.join()
+    assert len(pack) == 1500 and pack.stop_reason == "max_grains"
+    assert ticks[0] > 1000, "the other thread did not run: GIL held"
+    assert seen and all(s["settled"] <= 1500 for s in seen)
+    assert [s["settled"] for s in seen] == sorted(s["settled"] for s in seen)
+
+
+def test_exception_in_progress_stops_the_run():
+    def boom(_):
+        raise RuntimeError("stop here")
+    with pytest.raises(RuntimeError, match="stop here"):
+        settle3d.run(settle3d.Scene.load(scene_path("quartz_fine_medium_tr.toml")), threads=1, progress=boom)
+
+
+def test_ctrl_c_returns_the_partial_pack_and_resumes(tmp_path):
+    """SIGINT during run: the grains settled so far come back (stop_reason 'interrupted'), saved
+    and resumed by the command line they give the uninterrupted pack, byte for byte."""
+    scene_file = scene_path("quartz_fine_medium_tr.toml")
+    sent = []
+
+    def interrupt(progress):
+        # The signal comes from another thread, as a terminal's Ctrl-C comes from outside.
+        if not sent and progress["settled"] > 200:
+            sent.append(progress["settled"])
+            threading.Thread(target=os.kill, args=(os.getpid(), signal.SIGINT)).start()
+
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        partial = settle3d.run(settle3d.Scene.load(scene_file), threads=2, progress=interrupt)
+    assert sent, "the run ended before the first progress report"
+    assert partial.stop_reason == "interrupted"
+    assert 200 < len(partial) < 3000
+    assert any("interrupted" in str(x.message) for x in w)
+    out = tmp_path / "run"
+    out.mkdir()
+    partial.save(out / "pack.s3d")
+    cli("run", scene_file, "--resume", str(out), "--quiet", "--threads", "2")
+    cli("run", scene_file, "-o", str(tmp_path / "whole"), "--quiet", "--threads", "2")
+    with open(out / "report.json") as f, open(tmp_path / "whole" / "report.json") as g:
+        assert json.load(f)["pack_hash"] == json.load(g)["pack_hash"]
+
+
+def test_help_reads_well():
+    doc = settle3d.run.__doc__
+    assert "Ctrl-C" in doc and "GIL" in doc and "progress" in doc
+    assert "axis 0 = x" in settle3d.Pack.voxels.__doc__
