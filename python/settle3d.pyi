@@ -57,6 +57,9 @@ class Pack:
     def analyze(self) -> dict[str, Any]: ...
     def voxels(self, size_mm: float, pore_value: int = 1) -> npt.NDArray[np.uint8]:
         """(nx, ny, nz): axis 0 = x, 1 = y (vertical), 2 = z."""
+    def section(self, axis: str, position_mm: float, pixel_mm: float = 0.005) -> dict[str, Any]:
+        """labels (rows, cols) uint32 grain id + 1 / 0 pore, row 0 at the bottom; porosity (exact);
+        u_axis, v_axis; extent_mm (u0, u1, v0, v1)."""
 
 def run(
     scene: Scene,

@@ -22,6 +22,7 @@
 #include "settle3d/pack.h"
 #include "settle3d/pack_file.h"
 #include "settle3d/scene.h"
+#include "settle3d/sections.h"
 #include "settle3d/simulation.h"
 #include "settle3d/version.h"
 
@@ -371,7 +372,34 @@ PYBIND11_MODULE(settle3d, m) {
           py::arg("size_mm"), py::arg("pore_value") = 1,
           "uint8 voxel image, shape (nx, ny, nz), axis 0 = x, 1 = y (vertical), 2 = z; pore_value\n"
           "(default 1: PoreSpy's True = pore) for pore, the other value for grain. Each voxel by its\n"
-          "centre, exactly; centres at box origin + (i + 0.5) * size_mm.");
+          "centre, exactly; centres at box origin + (i + 0.5) * size_mm.")
+      .def(
+          "section",
+          [](const s3d::Pack& p, const std::string& axis, double position_mm, double pixel_mm) {
+            s3d::Axis a;
+            if (axis == "x") a = s3d::Axis::x;
+            else if (axis == "y") a = s3d::Axis::y;
+            else if (axis == "z") a = s3d::Axis::z;
+            else throw py::value_error("section: axis must be 'x', 'y' or 'z', got '" + axis + "'");
+            const s3d::Section sec = located([&] { return s3d::cut_section(p, {a, position_mm}); });
+            auto image = std::make_unique<s3d::SectionImage>(located([&] { return s3d::rasterize_section(sec, pixel_mm); }));
+            const auto rows = static_cast<py::ssize_t>(image->rows), cols = static_cast<py::ssize_t>(image->cols);
+            std::uint32_t* data = image->labels.data();
+            py::capsule owner(image.release(), [](void* q) { delete static_cast<s3d::SectionImage*>(q); });
+            py::dict d;
+            d["labels"] = py::array_t<std::uint32_t>({rows, cols}, data, owner);
+            d["porosity"] = sec.porosity;
+            d["u_axis"] = a == s3d::Axis::x ? "z" : "x";
+            d["v_axis"] = a == s3d::Axis::y ? "z" : "y";
+            d["extent_mm"] = py::make_tuple(sec.lo[0], sec.hi[0], sec.lo[1], sec.hi[1]);
+            return d;
+          },
+          py::arg("axis"), py::arg("position_mm"), py::arg("pixel_mm") = 0.005,
+          "Thin section on the plane axis = position_mm (absolute, mm) as a dict: labels, uint32\n"
+          "(rows, cols) with grain id + 1 (0 = pore), row 0 at the bottom (v = low end: use\n"
+          "origin='lower' with matplotlib), pixel centres at low end + (index + 1/2) pixel_mm;\n"
+          "porosity, the exact 2D porosity of the section; u_axis, v_axis (a plane normal to x is\n"
+          "seen as (z, y), to y as (x, z), to z as (x, y)); extent_mm (u0, u1, v0, v1).");
 
   m.def("run", &run, py::arg("scene"), py::arg("seed") = py::none(), py::arg("threads") = py::none(),
         py::arg("max_grains") = py::none(), py::arg("progress") = py::none(), py::arg("kernels") = "batched",

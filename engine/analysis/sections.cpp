@@ -89,4 +89,46 @@ Section cut_section(const Pack& pack, SectionPlane plane) {
   return s;
 }
 
+SectionImage rasterize_section(const Section& section, double pixel_mm) {
+  if (!std::isfinite(pixel_mm) || !(pixel_mm > 0.0))
+    throw InputError("section image: pixel size must be a positive number of mm");
+  const double wu = section.hi[0] - section.lo[0], wv = section.hi[1] - section.lo[1];
+  const double cols = std::max(1.0, std::ceil(wu / pixel_mm - 1e-9)), rows = std::max(1.0, std::ceil(wv / pixel_mm - 1e-9));
+  if (!(cols * rows <= 1e8))
+    throw InputError("section image: pixel size " + std::to_string(pixel_mm) + " mm gives more than 10^8 pixels");
+  SectionImage image;
+  image.rows = static_cast<std::size_t>(rows);
+  image.cols = static_cast<std::size_t>(cols);
+  image.pixel_mm = pixel_mm;
+  image.labels.assign(image.rows * image.cols, 0u);
+  std::vector<double> cross;
+  for (const SectionOutline& o : section.outlines) {
+    double vmin = INFINITY, vmax = -INFINITY;
+    for (const auto& seg : o.segments) {
+      vmin = std::min({vmin, seg[1], seg[3]});
+      vmax = std::max({vmax, seg[1], seg[3]});
+    }
+    const long r0 = std::max(0L, static_cast<long>(std::floor((vmin - section.lo[1]) / pixel_mm - 0.5)));
+    const long r1 = std::min(static_cast<long>(image.rows) - 1, static_cast<long>(std::ceil((vmax - section.lo[1]) / pixel_mm)));
+    for (long row = r0; row <= r1; ++row) {
+      const double v = section.lo[1] + (static_cast<double>(row) + 0.5) * pixel_mm;
+      cross.clear();
+      for (const auto& seg : o.segments) {
+        const double v0 = seg[1], v1 = seg[3];
+        if ((v0 <= v) == (v1 <= v)) continue;  // half-open: each crossing counted once
+        cross.push_back(seg[0] + (v - v0) / (v1 - v0) * (seg[2] - seg[0]));
+      }
+      std::sort(cross.begin(), cross.end());
+      for (std::size_t k = 0; k + 1 < cross.size(); k += 2) {
+        // Pixel centres u_c = lo + (c + 1/2) p with cross[k] <= u_c < cross[k + 1].
+        const long c0 = std::max(0L, static_cast<long>(std::ceil((cross[k] - section.lo[0]) / pixel_mm - 0.5)));
+        const long c1 = std::min(static_cast<long>(image.cols) - 1,
+                                 static_cast<long>(std::ceil((cross[k + 1] - section.lo[0]) / pixel_mm - 0.5)) - 1);
+        for (long col = c0; col <= c1; ++col) image.labels[static_cast<std::size_t>(row) * image.cols + static_cast<std::size_t>(col)] = o.grain + 1;
+      }
+    }
+  }
+  return image;
+}
+
 }  // namespace s3d

@@ -197,3 +197,35 @@ def test_help_reads_well():
     doc = settle3d.run.__doc__
     assert "Ctrl-C" in doc and "GIL" in doc and "progress" in doc
     assert "axis 0 = x" in settle3d.Pack.voxels.__doc__
+
+
+@pytest.mark.parametrize("axis", ["x", "y", "z"])
+def test_section_image_is_the_command_lines_section(default_pack, tmp_path, axis):
+    """The section at 50 % of each axis: its exact porosity is the command line's, the image's
+    pore fraction agrees within the pixels' error, and every labelled grain reaches the plane."""
+    k = "xyz".index(axis)
+    position = default_pack.scene.box_origin_mm[k] + 0.5 * default_pack.scene.box_size_mm[k]
+    s = default_pack.section(axis, position, pixel_mm=0.005)
+    default_pack.save(tmp_path / "pack.s3d")
+    cli("analyze", str(tmp_path / "pack.s3d"), "-o", str(tmp_path / "an"), "--quiet", "--sections", f"{axis}=50%")
+    with open(tmp_path / "an" / "analysis.json") as f:
+        sections = json.load(f)["sections"]
+    assert s["porosity"] == sections[0]["porosity_2d"]
+    labels = s["labels"]
+    u0, u1, v0, v1 = s["extent_mm"]
+    assert labels.shape == (round((v1 - v0) / 0.005), round((u1 - u0) / 0.005))
+    assert abs((labels == 0).mean() - s["porosity"]) < 5e-3
+    g = default_pack.grains
+    ui, vi = "xyz".index(s["u_axis"]), "xyz".index(s["v_axis"])
+    for grain in np.unique(labels[labels > 0]) - 1:
+        cg, reach = g["cg_mm"][grain], 0.5 * g["max_diameter_mm"][grain] + 0.01
+        assert abs(cg[k] - position) <= reach
+        # Where the image puts the grain (row 0 at the bottom, column 0 at the left) is where it is.
+        rows, cols = np.nonzero(labels == grain + 1)
+        assert abs(v0 + (rows.mean() + 0.5) * 0.005 - cg[vi]) <= reach
+        assert abs(u0 + (cols.mean() + 0.5) * 0.005 - cg[ui]) <= reach
+    assert s["u_axis"] + s["v_axis"] == {"x": "zy", "y": "xz", "z": "xy"}[axis]
+    with pytest.raises(settle3d.SceneError):
+        default_pack.section(axis, -5.0)
+    with pytest.raises(ValueError):
+        default_pack.section("w", position)

@@ -39,4 +39,15 @@ Section cut_section(const Pack& pack, SectionPlane plane);
 
 const char* axis_name(Axis a);
 
+// The section as a label image: pixel (row, col) has its centre at
+// (u, v) = (lo_u + (col + 1/2) p, lo_v + (row + 1/2) p), p = pixel_mm, row 0 at the bottom
+// (v = lo_v), and holds grain id + 1 of the grain whose outline contains the centre (even-odd,
+// as the pictures), 0 for pore. Throws InputError for pixel_mm <= 0 or more than 10^8 pixels.
+struct SectionImage {
+  std::size_t rows = 0, cols = 0;
+  double pixel_mm = 0.0;
+  std::vector<std::uint32_t> labels;  // row-major: labels[row * cols + col]
+};
+SectionImage rasterize_section(const Section& section, double pixel_mm);
+
 }  // namespace s3d
