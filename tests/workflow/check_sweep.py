@@ -12,8 +12,8 @@ local: the 4-run smoke sweep through Snakemake (`-j 2`): four rows gathered, eac
 direct `settle3d run` gives, nothing redone on a second call, only a lost run and the gathering
 redone, a bad sweep file refused. Exit 77 when snakemake is not installed.
 slurm: a one-node Slurm on this machine (workflows/slurm/local_slurm.sh), the smoke sweep through
-it with the profile workflows/profiles/slurm: each settle and analyze an sbatch job, the same
-packs as the local run. Exit 77 when Slurm, munge or snakemake is not installed.
+it with the profile workflows/profiles/slurm: one sbatch job per run (settle and analyze), the
+same packs as the local run. Exit 77 when Slurm, munge or snakemake is not installed.
 """
 import argparse
 import csv
@@ -167,8 +167,8 @@ def slurm(args):
             return 1
         jobs = subprocess.run(["scontrol", "show", "job", "-o"], capture_output=True, text=True, env=env).stdout
         names = [w.split("=", 1)[1] for w in jobs.split() if w.startswith("JobName=")]
-        check(names.count("s3d-settle") == 4 and names.count("s3d-analyze") == 4,
-              f"4 settle and 4 analyze jobs ran as Slurm jobs: {sorted(names)}")
+        check(names.count("s3d-pack") == 4 and len(names) == 4,
+              f"one Slurm job per run (settle and analyze grouped): {sorted(names)}")
         check(all("JobState=COMPLETED" in line for line in jobs.splitlines() if "JobName=s3d-" in line),
               "every Slurm job completed")
         with open(os.path.join(out, "summary.csv")) as f:
