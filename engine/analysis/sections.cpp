@@ -89,6 +89,16 @@ Section cut_section(const Pack& pack, SectionPlane plane) {
   return s;
 }
 
+void outline_crossings(const SectionOutline& outline, double v, std::vector<double>& u) {
+  u.clear();
+  for (const auto& seg : outline.segments) {
+    const double v0 = seg[1], v1 = seg[3];
+    if ((v0 <= v) == (v1 <= v)) continue;  // half-open: each crossing counted once
+    u.push_back(seg[0] + (v - v0) / (v1 - v0) * (seg[2] - seg[0]));
+  }
+  std::sort(u.begin(), u.end());
+}
+
 SectionImage rasterize_section(const Section& section, double pixel_mm) {
   if (!std::isfinite(pixel_mm) || !(pixel_mm > 0.0))
     throw InputError("section image: pixel size must be a positive number of mm");
@@ -111,14 +121,7 @@ SectionImage rasterize_section(const Section& section, double pixel_mm) {
     const long r0 = std::max(0L, static_cast<long>(std::floor((vmin - section.lo[1]) / pixel_mm - 0.5)));
     const long r1 = std::min(static_cast<long>(image.rows) - 1, static_cast<long>(std::ceil((vmax - section.lo[1]) / pixel_mm)));
     for (long row = r0; row <= r1; ++row) {
-      const double v = section.lo[1] + (static_cast<double>(row) + 0.5) * pixel_mm;
-      cross.clear();
-      for (const auto& seg : o.segments) {
-        const double v0 = seg[1], v1 = seg[3];
-        if ((v0 <= v) == (v1 <= v)) continue;  // half-open: each crossing counted once
-        cross.push_back(seg[0] + (v - v0) / (v1 - v0) * (seg[2] - seg[0]));
-      }
-      std::sort(cross.begin(), cross.end());
+      outline_crossings(o, section.lo[1] + (static_cast<double>(row) + 0.5) * pixel_mm, cross);
       for (std::size_t k = 0; k + 1 < cross.size(); k += 2) {
         // Pixel centres u_c = lo + (c + 1/2) p with cross[k] <= u_c < cross[k + 1].
         const long c0 = std::max(0L, static_cast<long>(std::ceil((cross[k] - section.lo[0]) / pixel_mm - 0.5)));

@@ -34,14 +34,7 @@ void write_section_png(const Pack& pack, const Section& s, const std::filesystem
     const int r0 = std::max(0, static_cast<int>(std::floor((s.hi[1] - vmax) * px)));
     const int r1 = std::min(height - 1, static_cast<int>(std::ceil((s.hi[1] - vmin) * px)));
     for (int row = r0; row <= r1; ++row) {
-      const double v = s.hi[1] - (row + 0.5) / px;
-      cross.clear();
-      for (const auto& seg : o.segments) {
-        const double v0 = seg[1], v1 = seg[3];
-        if ((v0 <= v) == (v1 <= v)) continue;  // half-open: each crossing counted once
-        cross.push_back(seg[0] + (v - v0) / (v1 - v0) * (seg[2] - seg[0]));
-      }
-      std::sort(cross.begin(), cross.end());
+      outline_crossings(o, s.hi[1] - (row + 0.5) / px, cross);
       for (std::size_t k = 0; k + 1 < cross.size(); k += 2) {
         const int c0 = static_cast<int>(std::ceil((cross[k] - s.lo[0]) * px - 0.5));
         const int c1 = static_cast<int>(std::floor((cross[k + 1] - s.lo[0]) * px - 0.5));

@@ -39,6 +39,10 @@ Section cut_section(const Pack& pack, SectionPlane plane);
 
 const char* axis_name(Axis a);
 
+// Where the horizontal line v = const crosses an outline, in ascending u: pairs (entry, exit)
+// of the even-odd rule; a vertex on the line is counted once (half-open test).
+void outline_crossings(const SectionOutline& outline, double v, std::vector<double>& u);
+
 // The section as a label image: pixel (row, col) has its centre at
 // (u, v) = (lo_u + (col + 1/2) p, lo_v + (row + 1/2) p), p = pixel_mm, row 0 at the bottom
 // (v = lo_v), and holds grain id + 1 of the grain whose outline contains the centre (even-odd,
