@@ -10,7 +10,8 @@ __version__: str
 class SceneError(ValueError):
     """A scene, pack file or option is invalid."""
     file: str  # the file, or '<dict>' for Scene.from_dict
-    key: str  # the key (or line) the message is about
+    line: Optional[int]  # the line in the file, when the message names one
+    key: str  # the key the message is about
     message: str  # what is wrong
 
 class Scene:

@@ -102,7 +102,16 @@ PyObject* scene_error_type = nullptr;
       what = message.substr(first + 2);
     }
   }
+  // "scene.toml:12" -> file "scene.toml", line 12.
+  py::object line = py::none();
+  const auto colon = file.rfind(':');
+  if (colon != std::string::npos && colon + 1 < file.size() &&
+      file.find_first_not_of("0123456789", colon + 1) == std::string::npos) {
+    line = py::int_(std::stol(file.substr(colon + 1)));
+    file.erase(colon);
+  }
   error.attr("file") = file;
+  error.attr("line") = line;
   error.attr("key") = key;
   error.attr("message") = what;
   PyErr_SetObject(scene_error_type, error.ptr());
@@ -278,8 +287,9 @@ PYBIND11_MODULE(settle3d, m) {
 
   static py::exception<s3d::InputError> scene_error(m, "SceneError", PyExc_ValueError);
   scene_error.doc() =
-      "A scene, pack file or option is invalid. Attributes: file (the file or '<dict>'), key (the\n"
-      "key or line, as in the message), message (what is wrong). str(e) is the whole message.";
+      "A scene, pack file or option is invalid. Attributes: file (the file or '<dict>'), line (in\n"
+      "the file, or None), key (as in the message), message (what is wrong). str(e) is the whole\n"
+      "message, as the command line prints it.";
   scene_error_type = scene_error.ptr();
 
   py::class_<s3d::Scene>(m, "Scene", "A scene: box, run settings and grain kinds (the TOML file's content).")

@@ -120,6 +120,18 @@ def test_scene_errors_name_key_and_problem(data, key, words):
     assert str(e.value).startswith(f"<dict>: {key}: ")
 
 
+def test_scene_file_error_names_file_line_and_key(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[box]\nsize = [3.0, 3.0, 3.0]\n\n[run]\nrefinement = 9\n\n[[grain]]\ntype = "quartz"\n'
+                   'mass_percent = { medium_sand = 100.0 }\n')
+    with pytest.raises(settle3d.SceneError) as e:
+        settle3d.Scene.load(bad)
+    assert (e.value.file, e.value.line, e.value.key) == (str(bad), 5, "run.refinement"), str(e.value)
+    # The same message as the command line's.
+    r = subprocess.run([BINARY, "validate", str(bad)], capture_output=True, text=True)
+    assert r.returncode == 2 and str(e.value) in r.stderr
+
+
 def test_file_errors(tmp_path):
     with pytest.raises(settle3d.SceneError, match="no such file"):
         settle3d.Scene.load(tmp_path / "missing.toml")
