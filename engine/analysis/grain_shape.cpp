@@ -30,7 +30,8 @@ std::optional<double> hull_volume(std::vector<double> points) {
   qhT qh_state;
   qhT* qh = &qh_state;
   // Qhull reports its errors on this stream; the caller only needs to know that it failed.
-  static thread_local std::FILE* sink = std::fopen("/dev/null", "w");
+  static thread_local std::FILE* const null_sink = std::fopen("/dev/null", "w");
+  std::FILE* const sink = null_sink ? null_sink : stderr;
   QHULL_LIB_CHECK
   qh_zero(qh, sink);
   char options[] = "qhull Qt";
