@@ -184,6 +184,13 @@ def expected_grains(data):
     return int(min(grains, data.get("run", {}).get("max_grains", 100000)))
 
 
+def threads_for(run, max_threads):
+    """Threads for a job with `threads: auto`: one below 2,000 expected grains (a 3 mm box of
+    medium sand re-settles 23 % of its grains with two threads, docs/pathway.md: a second job on
+    the core does more), else max_threads (the 0.063-0.63 mm model gains 1.8x from two)."""
+    return 1 if expected_grains(scene_data(run)) < 2000 else max(1, int(max_threads))
+
+
 def memory_mb(run):
     """Peak memory estimate: 200 MB + 0.5 kB per grain vertex, times 1.5 (measured: 680 MB for the
     27,902 grains x 42 vertices of the silt model, 1.5-1.8 GB for 5,600 x 642 in the sphere
