@@ -291,7 +291,21 @@ TEST(Mesher, OverlappingGrainsAreAnError) {
   } catch (const InputError&) {
     ADD_FAILURE() << "an overlap is not a bad option";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("mesh:"), std::string::npos) << e.what();
+    const std::string what = e.what();
+    EXPECT_NE(what.find("mesh:"), std::string::npos) << what;
+    // Where TetGen itself gave up, the PLC it was given is kept, named in the message, for
+    // `tetgen -d`.
+    const auto at = what.find("the PLC it was given: ");
+    EXPECT_NE(at, std::string::npos) << what;  // TetGen stops on this overlap (segment recovery)
+    if (at != std::string::npos) {
+      const std::string rest = what.substr(at + 22);
+      const fs::path plc = rest.substr(0, rest.find(' '));
+      ASSERT_TRUE(fs::exists(plc)) << what;
+      std::ifstream in(plc);
+      std::string first;
+      std::getline(in, first);
+      EXPECT_EQ(first.rfind("# settle3d pack as a TetGen PLC", 0), 0u) << first;
+    }
   }
   EXPECT_FALSE(fs::exists(dir / "pack.ele"));
   fs::remove_all(dir);
