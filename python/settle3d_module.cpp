@@ -47,7 +47,7 @@ toml::table to_toml_table(const py::dict& dict, const std::string& prefix) {
   return table;
 }
 
-template <typename Container, typename Adder>
+template <typename Adder>
 void add_value(const std::string& key, const py::handle& value, Adder&& adder) {
   if (py::isinstance<py::bool_>(value))
     adder(value.cast<bool>());
@@ -68,12 +68,12 @@ void add_value(const std::string& key, const py::handle& value, Adder&& adder) {
 
 void put(toml::table& table, const std::string& key, const py::handle& value) {
   const std::string leaf = key.substr(key.rfind('.') == std::string::npos ? 0 : key.rfind('.') + 1);
-  add_value<toml::table>(key, value, [&](auto&& v) { table.insert_or_assign(leaf, std::forward<decltype(v)>(v)); });
+  add_value(key, value, [&](auto&& v) { table.insert_or_assign(leaf, std::forward<decltype(v)>(v)); });
 }
 
 toml::array to_toml_array(const py::list& list, const std::string& key) {
   toml::array array;
-  for (auto item : list) add_value<toml::array>(key, item, [&](auto&& v) { array.push_back(std::forward<decltype(v)>(v)); });
+  for (auto item : list) add_value(key, item, [&](auto&& v) { array.push_back(std::forward<decltype(v)>(v)); });
   return array;
 }
 
@@ -196,14 +196,9 @@ s3d::Pack run(const s3d::Scene& scene, std::optional<std::uint64_t> seed, std::o
     if (*threads < 0) throw py::value_error("threads: must be 0 (all cores) or more, got " + std::to_string(*threads));
     options.threads = *threads;
   }
-  bool known = false;
-  for (const s3d::KernelVariant v : {s3d::KernelVariant::batched, s3d::KernelVariant::batched_sse2,
-                                     s3d::KernelVariant::batched_avx2, s3d::KernelVariant::reference})
-    if (kernels == s3d::kernel_variant_name(v)) {
-      options.kernels = v;
-      known = true;
-    }
-  if (!known) throw py::value_error("kernels: unknown variant \"" + kernels + "\" (batched, batched-sse2, batched-avx2, reference)");
+  const std::optional<s3d::KernelVariant> variant = s3d::kernel_variant_named(kernels);
+  if (!variant) throw py::value_error("kernels: unknown variant \"" + kernels + "\" (batched, batched-sse2, batched-avx2, reference)");
+  options.kernels = *variant;
   if (!s3d::kernel_variant_supported(options.kernels)) throw py::value_error("kernels: " + kernels + ": not supported by this CPU");
 
   // The run goes on a thread of its own while this (Python's main) thread, without the GIL,

@@ -89,9 +89,7 @@ int cmd_run(const RunArgs& args) {
   }
   prepare_output_dir(out);
   options.threads = args.threads;
-  for (const s3d::KernelVariant v : {s3d::KernelVariant::batched, s3d::KernelVariant::batched_sse2,
-                                     s3d::KernelVariant::batched_avx2, s3d::KernelVariant::reference})
-    if (args.kernels == s3d::kernel_variant_name(v)) options.kernels = v;
+  if (const auto v = s3d::kernel_variant_named(args.kernels)) options.kernels = *v;  // CLI11 checked the name
   if (!s3d::kernel_variant_supported(options.kernels))
     throw s3d::InputError("run: --kernels " + args.kernels + ": this CPU has no AVX2 (use batched or batched-sse2)");
   if (args.trace_grain >= 0) {

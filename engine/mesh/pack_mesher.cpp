@@ -480,8 +480,8 @@ MeshResult mesh_with_radius(const Pack& pack, double radius, const std::string& 
       what += " (" + std::to_string(clean.unresolved_contacts) +
               " pairs of touching grains could not be cleaned up; a larger merge radius may help)";
     // Keep what TetGen was given, so that the spot can be found (`tetgen -d` lists the facets
-    // that intersect) instead of meshing the whole pack again.
-    // Best effort: a PLC that cannot be written leaves TetGen's message as it is.
+    // that intersect) without meshing the whole pack again. Best effort: a PLC that cannot be
+    // written leaves TetGen's message as it is.
     if (!output.dir.empty()) {
       char name[64];
       std::snprintf(name, sizeof name, "failed_plc_%.4g.poly", radius);

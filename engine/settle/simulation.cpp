@@ -227,6 +227,13 @@ const char* kernel_variant_name(KernelVariant v) {
   return "?";
 }
 
+std::optional<KernelVariant> kernel_variant_named(const std::string& name) {
+  for (const KernelVariant v : {KernelVariant::batched, KernelVariant::batched_sse2, KernelVariant::batched_avx2,
+                                KernelVariant::reference})
+    if (name == kernel_variant_name(v)) return v;
+  return std::nullopt;
+}
+
 bool kernel_variant_supported(KernelVariant v) {
   return v != KernelVariant::batched_avx2 || kern::cpu_has_avx2();
 }

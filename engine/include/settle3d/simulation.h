@@ -29,6 +29,8 @@ enum class KernelVariant { batched, batched_sse2, batched_avx2, reference };
 // "reference"), and whether this CPU can run it.
 const char* kernel_variant_name(KernelVariant v);
 bool kernel_variant_supported(KernelVariant v);
+// The variant of that name, or nothing for a name no variant has.
+std::optional<KernelVariant> kernel_variant_named(const std::string& name);
 
 struct RunOptions {
   std::optional<std::uint64_t> seed;        // overrides [run] seed
