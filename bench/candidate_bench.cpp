@@ -46,17 +46,17 @@ struct Fixture {
     const s3d::Scene sc = s3d::load_scene(std::string(SETTLE3D_SCENES) + "/quartz_fine_medium_tr.toml");
     pack = s3d::run_scene(sc);
     library = std::make_unique<s3d::GrainLibrary>(pack.scene);
-    store = std::make_unique<s3d::SettledStore>(library->topology, pack.grains.size());
+    store = std::make_unique<s3d::SettledStore>(library->topologies, pack.grains.size());
     origin = {sc.box_origin[0], sc.box_origin[1], sc.box_origin[2]};
     const Vec3 size{sc.box_size[0], sc.box_size[1], sc.box_size[2]};
     grid = std::make_unique<s3d::FiniteVolumeGrid>(origin, size, size.y + 4.0 * library->largest_diameter,
                                                    std::max(library->largest_diameter, 1e-3 * std::max(size.x, size.z)),
                                                    false, store->capacity());
-    s3d::resume_from(pack, *store, *grid);
+    s3d::resume_from(pack, *store, *grid, "the bench pack");
     device = rtcNewDevice("verbose=0");
     scene = rtcNewScene(device);
-    const s3d::Topology& topo = store->topology();
     for (std::uint32_t g = 0; g < store->size(); ++g) {
+      const s3d::Topology& topo = store->topology(g);
       RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
       auto& buf = vertices.emplace_back(std::size_t(topo.vertex_count) * 3 + 1, 0.0f);
       const auto xs = store->xs(g), ys = store->ys(g), zs = store->zs(g);
@@ -95,7 +95,7 @@ using TriangleRef = std::pair<std::uint32_t, std::uint32_t>;  // grain, local tr
 
 Aabb triangle_box(const s3d::SettledStore& store, std::uint32_t g, std::uint32_t t) {
   Aabb b;
-  for (std::uint32_t k : store.topology().triangles[t].v) b.grow(store.vertex(g, k));
+  for (std::uint32_t k : store.topology(g).triangles[t].v) b.grow(store.vertex(g, k));
   return b;
 }
 
@@ -105,13 +105,16 @@ void grid_candidates(const Fixture& f, const Aabb& q, std::vector<s3d::Candidate
   out.clear();
   grains.clear();
   f.grid->query(q, *f.store, grains);
-  const std::uint32_t per = f.store->triangles_per_patch();
-  for (const s3d::CandidateGrain& c : grains)
-    for (std::uint32_t p = 0; p < f.store->patches_per_grain(); ++p) {
-      if (!f.store->patch_bounds(c.id, p).overlaps(q)) continue;
-      for (std::uint32_t t = p * per; t < (p + 1) * per; ++t)
+  for (const s3d::CandidateGrain& c : grains) {
+    const s3d::GrainView gv = f.store->view(c.id);
+    const std::uint32_t per = gv.topology->triangles_per_patch;
+    const auto triangles = static_cast<std::uint32_t>(gv.mesh().triangles.size());
+    for (std::uint32_t p = 0; p < gv.topology->patches; ++p) {
+      if (!gv.patch_bounds[p].overlaps(q)) continue;
+      for (std::uint32_t t = p * per; t < std::min(triangles, (p + 1) * per); ++t)
         if (triangle_box(*f.store, c.id, t).overlaps(q)) out.push_back({c.id, t});
     }
+  }
 }
 
 struct QueryData {

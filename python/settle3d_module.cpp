@@ -130,10 +130,24 @@ auto located(F&& f) {
 
 // ---- numpy views of a Pack ------------------------------------------------------------------
 
+bool one_topology(const s3d::Pack& pack) {
+  for (const s3d::PackGrain& g : pack.grains)
+    if (g.shape != pack.grains.front().shape) return false;
+  return true;
+}
+
+void require_one_topology(const s3d::Pack& pack, const char* what) {
+  if (!one_topology(pack))
+    throw py::value_error(std::string(what) + ": the pack's grains differ in topology (" +
+                          std::to_string(pack.shapes.size()) +
+                          " shapes); use points with first_vertex, or grain_vertices(i) and grain_triangles(i)");
+}
+
 py::array_t<double> vertices_view(const py::object& self) {
   const s3d::Pack& pack = self.cast<const s3d::Pack&>();
+  require_one_topology(pack, "vertices");
   const auto n = static_cast<py::ssize_t>(pack.grains.size());
-  const auto v = static_cast<py::ssize_t>(pack.vertices_per_grain);
+  const auto v = static_cast<py::ssize_t>(pack.grains.empty() ? 0 : pack.vertex_count(0));
   // A view into the Pack's own buffer, kept alive by the Pack object (no copy).
   auto array = py::array_t<double>({n, v, py::ssize_t{3}},
                                    {static_cast<py::ssize_t>(v * 3 * sizeof(double)), static_cast<py::ssize_t>(3 * sizeof(double)),
@@ -141,6 +155,24 @@ py::array_t<double> vertices_view(const py::object& self) {
                                    pack.vertices.data(), self);
   array.attr("setflags")(py::arg("write") = false);
   return array;
+}
+
+// Every vertex of the pack, grain after grain: (total vertices, 3), a read-only view.
+py::array_t<double> points_view(const py::object& self) {
+  const s3d::Pack& pack = self.cast<const s3d::Pack&>();
+  auto array = py::array_t<double>({static_cast<py::ssize_t>(pack.vertices.size() / 3), py::ssize_t{3}},
+                                   {static_cast<py::ssize_t>(3 * sizeof(double)), static_cast<py::ssize_t>(sizeof(double))},
+                                   pack.vertices.data(), self);
+  array.attr("setflags")(py::arg("write") = false);
+  return array;
+}
+
+py::array_t<std::uint32_t> triangle_array(const std::vector<std::array<std::uint32_t, 3>>& tris) {
+  py::array_t<std::uint32_t> t({static_cast<py::ssize_t>(tris.size()), py::ssize_t{3}});
+  auto a = t.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < tris.size(); ++i)
+    for (int k = 0; k < 3; ++k) a(static_cast<py::ssize_t>(i), k) = tris[i][k];
+  return t;
 }
 
 py::dict grain_table(const s3d::Pack& pack) {
@@ -345,17 +377,43 @@ PYBIND11_MODULE(settle3d, m) {
       .def("__len__", [](const s3d::Pack& p) { return p.grains.size(); })
       .def_property_readonly("vertices", &vertices_view,
                              "float64 array (grains, vertices per grain, 3), mm: a read-only view of the pack's own\n"
-                             "buffer (no copy); every grain shares the triangles.")
+                             "buffer (no copy), when every grain has the same topology (ValueError otherwise).")
       .def_property_readonly(
           "triangles",
           [](const s3d::Pack& p) {
-            py::array_t<std::uint32_t> t({static_cast<py::ssize_t>(p.triangles.size()), py::ssize_t{3}});
-            auto a = t.mutable_unchecked<2>();
-            for (std::size_t i = 0; i < p.triangles.size(); ++i)
-              for (int k = 0; k < 3; ++k) a(static_cast<py::ssize_t>(i), k) = p.triangles[i][k];
-            return t;
+            require_one_topology(p, "triangles");
+            return triangle_array(p.grains.empty() ? std::vector<std::array<std::uint32_t, 3>>{} : p.triangles_of(0));
           },
-          "uint32 array (triangles, 3): local vertex indices, counter-clockwise seen from outside.")
+          "uint32 array (triangles, 3): local vertex indices, counter-clockwise seen from outside,\n"
+          "shared by every grain (ValueError when grains differ in topology).")
+      .def_property_readonly("points", &points_view,
+                             "float64 array (all vertices, 3), mm, grain after grain: a read-only view; grain i's\n"
+                             "are points[first_vertex[i] : first_vertex[i] + vertex count].")
+      .def_property_readonly(
+          "first_vertex",
+          [](const s3d::Pack& p) {
+            py::array_t<std::uint64_t> a(static_cast<py::ssize_t>(p.grains.size()));
+            auto rows = a.mutable_unchecked<1>();
+            for (std::size_t g = 0; g < p.grains.size(); ++g) rows(static_cast<py::ssize_t>(g)) = p.grains[g].first_vertex;
+            return a;
+          },
+          "uint64 array (grains): each grain's first row in points.")
+      .def(
+          "grain_vertices",
+          [](const s3d::Pack& p, std::size_t g) {
+            if (g >= p.grains.size()) throw py::index_error("grain " + std::to_string(g) + " of " + std::to_string(p.grains.size()));
+            py::array_t<double> a({static_cast<py::ssize_t>(p.vertex_count(g)), py::ssize_t{3}});
+            std::copy_n(p.vertex_data(g), 3 * std::size_t{p.vertex_count(g)}, a.mutable_data());
+            return a;
+          },
+          py::arg("grain"), "float64 array (its vertices, 3), mm: a copy.")
+      .def(
+          "grain_triangles",
+          [](const s3d::Pack& p, std::size_t g) {
+            if (g >= p.grains.size()) throw py::index_error("grain " + std::to_string(g) + " of " + std::to_string(p.grains.size()));
+            return triangle_array(p.triangles_of(g));
+          },
+          py::arg("grain"), "uint32 array (its triangles, 3): indices into grain_vertices(grain).")
       .def_property_readonly("grains", &grain_table,
                              "Per-grain table as a dict of arrays: id, type (index into type_names), fraction,\n"
                              "sieve_diameter_mm, volume_mm3, area_mm2, max_diameter_mm, mass_g, cg_mm (n, 3),\n"

@@ -58,6 +58,7 @@ set(SETTLE3D_TEST_LIBS ${SETTLE3D_ENGINE_LIBS})
 settle3d_test(pack_tests
   pack/translation_pack_test.cpp
   pack/rotation_pack_test.cpp
+  pack/mixed_shapes_pack_test.cpp
 )
 target_compile_definitions(pack_tests PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 

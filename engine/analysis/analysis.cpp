@@ -9,6 +9,7 @@
 #include "box_clip.h"
 #include "geometry.h"
 #include "kernels/periodic_images.h"
+#include "pack_geometry.h"
 #include "scene_box.h"
 
 namespace s3d {
@@ -59,17 +60,14 @@ PackAnalysis analyze(const Pack& pack) {
   // Per grain in parallel, each into its own slot; sums are taken in id order afterwards, so the
   // figures are the same bit for bit with any thread count.
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const tbb::blocked_range<std::size_t>& r) {
-    std::vector<Vec3> verts(pack.vertices_per_grain);
+    std::vector<Vec3> verts;
     for (std::size_t g = r.begin(); g != r.end(); ++g) {
-      for (std::uint32_t i = 0; i < pack.vertices_per_grain; ++i) {
-        const auto v = pack.vertex(g, i);
-        verts[i] = {v[0], v[1], v[2]};
-      }
+      grain_vertices(pack, g, verts);
       double volume = 0.0, area = 0.0;
       // Periodic sides: a grain that crosses a side also lies in the box at its image, so the box
       // is measured against the grain shifted by one box length either way.
       for (int k = 0; k < images.count; ++k) {
-        const InsideMeasure m = measure_inside_box(verts, pack.triangles, box.translated(-images.shift[k]));
+        const InsideMeasure m = measure_inside_box(verts, pack.triangles_of(g), box.translated(-images.shift[k]));
         volume += m.volume;
         area += m.area;
       }

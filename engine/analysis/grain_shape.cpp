@@ -86,7 +86,7 @@ GrainShape grain_shape(const Pack& pack, std::size_t grain) {
   double volume = 0.0, area = 0.0;
   Vector3d first = Vector3d::Zero();
   Matrix3d second = Matrix3d::Zero();
-  for (const auto& t : pack.triangles) {
+  for (const auto& t : pack.triangles_of(grain)) {
     const Vector3d a = vertex(t[0]), b = vertex(t[1]), c = vertex(t[2]);
     const double v = a.dot(b.cross(c)) / 6.0;
     const Vector3d s = a + b + c;
@@ -104,8 +104,9 @@ GrainShape grain_shape(const Pack& pack, std::size_t grain) {
                  minor = eigen.eigenvectors().col(0);
   double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   std::vector<double> points;
-  points.reserve(3 * pack.vertices_per_grain);
-  for (std::uint32_t i = 0; i < pack.vertices_per_grain; ++i) {
+  const std::uint32_t vertex_count = pack.vertex_count(grain);
+  points.reserve(3 * std::size_t{vertex_count});
+  for (std::uint32_t i = 0; i < vertex_count; ++i) {
     const Vector3d p = vertex(i);
     const double proj[3] = {p.dot(major), p.dot(inter), p.dot(minor)};
     for (int k = 0; k < 3; ++k) {

@@ -16,12 +16,13 @@ namespace s3d {
 namespace {
 
 struct GrainMesh {
+  const std::vector<std::array<std::uint32_t, 3>>* triangles = nullptr;  // its shape's
   std::vector<Vec3> v;
   std::vector<Aabb> tri;
   Aabb bounds;
 };
 
-bool meshes_touch(const Pack& pack, const GrainMesh& a, const GrainMesh& b, Vec3 shift, double tol) {
+bool meshes_touch(const GrainMesh& a, const GrainMesh& b, Vec3 shift, double tol) {
   const double tol2 = tol * tol;
   const Aabb bb = b.bounds.translated(shift).expanded(tol);
   const Aabb ab = a.bounds.expanded(tol);
@@ -31,11 +32,11 @@ bool meshes_touch(const Pack& pack, const GrainMesh& a, const GrainMesh& b, Vec3
   for (std::size_t t = 0; t < b.tri.size(); ++t)
     if (b.tri[t].translated(shift).overlaps(ab)) tb.push_back(t);
   for (std::size_t i : ta) {
-    const auto& x = pack.triangles[i];
+    const auto& x = (*a.triangles)[i];
     const Aabb xi = a.tri[i].expanded(tol);
     for (std::size_t j : tb) {
       if (!xi.overlaps(b.tri[j].translated(shift))) continue;
-      const auto& y = pack.triangles[j];
+      const auto& y = (*b.triangles)[j];
       const Vec3 p[3] = {a.v[x[0]], a.v[x[1]], a.v[x[2]]};
       const Vec3 q[3] = {b.v[y[0]] + shift, b.v[y[1]] + shift, b.v[y[2]] + shift};
       for (int k = 0; k < 3; ++k) {
@@ -60,7 +61,8 @@ PackContacts find_contacts(const Pack& pack, double tol_rel) {
   std::vector<GrainMesh> mesh(n);
   tbb::parallel_for(std::size_t(0), n, [&](std::size_t g) {
     grain_vertices(pack, g, mesh[g].v);
-    for (const auto& t : pack.triangles) {
+    mesh[g].triangles = &pack.triangles_of(g);
+    for (const auto& t : *mesh[g].triangles) {
       Aabb b;
       for (std::uint32_t k : t) b.grow(mesh[g].v[k]);
       mesh[g].tri.push_back(b);
@@ -127,7 +129,7 @@ PackContacts find_contacts(const Pack& pack, double tol_rel) {
         const std::uint32_t h = list[k].first;
         if (!touching[g].empty() && touching[g].back() == h) continue;  // already found via another image
         const double tol = tol_rel * std::min(pack.grains[g].sieve_diameter, pack.grains[h].sieve_diameter);
-        if (meshes_touch(pack, mesh[g], mesh[h], list[k].second, tol)) touching[g].push_back(h);
+        if (meshes_touch(mesh[g], mesh[h], list[k].second, tol)) touching[g].push_back(h);
       }
     }
   });

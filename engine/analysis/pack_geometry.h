@@ -12,9 +12,9 @@
 namespace s3d {
 
 inline void grain_vertices(const Pack& pack, std::size_t g, std::vector<Vec3>& out) {
-  out.resize(pack.vertices_per_grain);
-  const double* v = pack.vertices.data() + 3 * g * pack.vertices_per_grain;
-  for (std::uint32_t i = 0; i < pack.vertices_per_grain; ++i) out[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+  out.resize(pack.vertex_count(g));
+  const double* v = pack.vertex_data(g);
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
 }
 
 inline Aabb pack_box(const Scene& scene) { return scene_box(scene); }

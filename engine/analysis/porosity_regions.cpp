@@ -29,7 +29,7 @@ RegionPorosity porosity_in(const Pack& pack, const Region& region) {
     std::vector<Vec3> verts;
     for (std::size_t g = r.begin(); g != r.end(); ++g) {
       grain_vertices(pack, g, verts);
-      for (const Vec3& s : shifts) per_grain[g] += measure_inside_box(verts, pack.triangles, box.translated(-1.0 * s)).volume;
+      for (const Vec3& s : shifts) per_grain[g] += measure_inside_box(verts, pack.triangles_of(g), box.translated(-1.0 * s)).volume;
     }
   });
   RegionPorosity p;
@@ -79,7 +79,7 @@ PorosityProfile porosity_profile(const Pack& pack, Axis axis, std::size_t slabs)
           const double s0 = lo + k * p.slab_mm, s1 = k + 1 == slabs ? hi : lo + (k + 1) * p.slab_mm;
           (axis == Axis::x ? slab.lo.x : axis == Axis::y ? slab.lo.y : slab.lo.z) = s0;
           (axis == Axis::x ? slab.hi.x : axis == Axis::y ? slab.hi.y : slab.hi.z) = s1;
-          const double v = measure_inside_box(verts, pack.triangles, slab.translated(-1.0 * s)).volume;
+          const double v = measure_inside_box(verts, pack.triangles_of(g), slab.translated(-1.0 * s)).volume;
           if (v > 0.0) pieces[g].emplace_back(k, v);
         }
       }

@@ -66,7 +66,7 @@ Section cut_section(const Pack& pack, SectionPlane plane) {
         if (coord(b.lo, ax) > plane.position_mm || coord(b.hi, ax) < plane.position_mm || !b.overlaps(box)) continue;
         shifted.resize(verts.size());
         for (std::size_t i = 0; i < verts.size(); ++i) shifted[i] = verts[i] + shift;
-        clip_to_box(shifted, pack.triangles, box, soup);
+        clip_to_box(shifted, pack.triangles_of(g), box, soup);
         const auto origin = frame(0.5 * (b.lo + b.hi), plane.axis);  // small terms in the area sum
         for (const SoupTriangle& t : soup) {
           const kern::ClippedTriangle c = kern::clip_triangle_halfspace(t.v[0], t.v[1], t.v[2], n, plane.position_mm);

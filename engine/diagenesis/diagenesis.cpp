@@ -253,12 +253,12 @@ Pack compacted(const Pack& pack, double compaction) {
   if (compaction == 0.0) return out;
   const double floor_y = pack.scene.box_origin[1];
   out.scene.box_size[1] = pack.scene.box_size[1] * (1.0 - compaction);
-  const std::size_t per = pack.vertices_per_grain;
   for (std::size_t g = 0; g < out.grains.size(); ++g) {
     PackGrain& grain = out.grains[g];
     const double dy = -compaction * (grain.cg[1] - floor_y);  // centre height x (1 - compaction)
     grain.cg[1] += dy;
-    for (std::size_t i = 0; i < per; ++i) out.vertices[3 * (g * per + i) + 1] += dy;
+    double* v = out.vertex_data(g);
+    for (std::size_t i = 0; i < out.vertex_count(g); ++i) v[3 * i + 1] += dy;
   }
   return out;
 }

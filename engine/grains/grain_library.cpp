@@ -6,16 +6,24 @@
 namespace s3d {
 
 GrainLibrary::GrainLibrary(const Scene& scene) {
-  const Icosphere sphere = make_icosphere(scene.refinement);
-  topology = sphere.topology;
+  // One icosphere per level in use; kinds of one level share its topology.
+  std::vector<Icosphere> spheres(kMaxRefinement + 1);
+  std::vector<int> topology_of_level(kMaxRefinement + 1, -1);
   smallest_sieve = std::numeric_limits<double>::infinity();
   layer_classes.resize(layers_of(scene).size());
   for (std::uint32_t k = 0; k < scene.grains.size(); ++k) {
     const GrainKind& kind = scene.grains[k];
-    shapes.push_back(make_shape_template(sphere, kind.morphology));
+    const int level = kind_refinement(scene, kind);
+    if (topology_of_level.at(level) < 0) {
+      spheres[level] = make_icosphere(level);
+      topology_of_level[level] = static_cast<int>(topologies.size());
+      topologies.push_back(spheres[level].topology);
+    }
+    shapes.push_back(make_shape_template(spheres[level], kind.morphology));
+    shapes.back().topology = static_cast<std::uint32_t>(topology_of_level[level]);
     const ShapeTemplate& shape = shapes.back();
     // Volume of the unit template (sieve diameter = intermediate extent) for expected masses.
-    const MeshProperties unit = compute_properties(shape.vertices, topology);
+    const MeshProperties unit = compute_properties(shape.vertices, topologies[shape.topology]);
     const double unit_volume = unit.volume / std::pow(shape.intermediate_extent, 3);
     for (std::uint32_t f = 0; f < kind.fractions.size(); ++f) {
       const SizeFraction& fr = kind.fractions[f];

@@ -1,6 +1,7 @@
-// What a scene's grains are made of, built once per run: the shared topology of the refinement
-// level, one shape template per grain kind, and the table of (kind, fraction) classes with their
-// target mass shares. The grain stream draws from it; the scene loader checks against it.
+// What a scene's grains are made of, built once per run: the topologies its grains have (one per
+// refinement level in use), one shape template per grain kind, and the table of (kind, fraction)
+// classes with their target mass shares. The grain stream draws from it; the scene loader checks
+// against it.
 #pragma once
 
 #include <vector>
@@ -21,7 +22,7 @@ struct GrainClass {
 };
 
 struct GrainLibrary {
-  Topology topology;
+  std::vector<Topology> topologies;   // in order of first use by the kinds; shapes name one
   std::vector<ShapeTemplate> shapes;  // per kind
   std::vector<GrainClass> classes;  // layer after layer (kinds are)
   struct Range {

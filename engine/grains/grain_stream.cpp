@@ -55,7 +55,8 @@ GrainSpec GrainStream::next() {
   const double diameter = rng.uniform(gc.min_mm, gc.max_mm);
   const double u1 = rng.uniform01(), u2 = rng.uniform01(), u3 = rng.uniform01();
   const double ux = rng.uniform01(), uz = rng.uniform01();
-  spec.prototype = make_prototype(library_.shapes[gc.kind], library_.topology, kind.morphology,
+  const ShapeTemplate& shape = library_.shapes[gc.kind];
+  spec.prototype = make_prototype(shape, library_.topologies[shape.topology], kind.morphology,
                                   diameter, rng);
   spec.orientation = uniform_rotation(u1, u2, u3);
 

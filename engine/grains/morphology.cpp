@@ -65,6 +65,7 @@ ShapeTemplate make_shape_template(const Icosphere& sphere, const Morphology& mor
 GrainPrototype make_prototype(const ShapeTemplate& shape, const Topology& topology,
                               const Morphology& morphology, double sieve_diameter, Rng& rng) {
   GrainPrototype proto;
+  proto.topology = shape.topology;
   const double scale = sieve_diameter / shape.intermediate_extent;
   proto.vertices.resize(shape.vertices.size());
   for (std::size_t i = 0; i < shape.vertices.size(); ++i) {

@@ -25,8 +25,9 @@ Morphology morphology_preset(const std::string& type);
 bool is_known_grain_type(const std::string& type);
 
 // A grain's mesh in its own frame: centre of gravity at the origin, principal extents along x,
-// y, z. Shares the topology of its refinement level.
+// y, z. Shares the topology of its refinement level (or of its shape file).
 struct GrainPrototype {
+  std::uint32_t topology = 0;      // index into GrainLibrary::topologies
   std::vector<Vec3> vertices;
   MeshProperties properties;       // centroid is (0, 0, 0) up to rounding
   double sieve_diameter = 0.0;     // mm
@@ -35,6 +36,7 @@ struct GrainPrototype {
 
 // Shape of a morphology at unit scale before roughness: built once per grain type.
 struct ShapeTemplate {
+  std::uint32_t topology = 0;  // index into GrainLibrary::topologies (set by the library)
   std::vector<Vec3> vertices;  // stretched and clamped unit icosphere
   double intermediate_extent = 0.0;
   double max_diameter = 0.0;   // of the unroughened template, reused when roughness is 0

@@ -204,7 +204,7 @@ GrainKind read_grain(const SceneReader& r, const toml::table& g, const std::stri
   GrainKind kind;
   kind.source_line = static_cast<int>(g.source().begin.line);
   r.check_keys(g, prefix,
-               {"type", "density", "mass_percent", "fractions", "axis_ratios", "clamp", "roughness"});
+               {"type", "density", "mass_percent", "fractions", "axis_ratios", "clamp", "roughness", "refinement"});
   const toml::node* type = g.get("type");
   if (!type) r.fail(g, prefix + "type", "missing: quartz, feldspar or mica");
   kind.type = r.string(*type, prefix + "type");
@@ -232,6 +232,12 @@ GrainKind read_grain(const SceneReader& r, const toml::table& g, const std::stri
     for (double v : kind.morphology.clamp)
       if (!(v > 0.0 && v <= 1.0))
         r.fail(*n, prefix + "clamp", "every border must be in (0, 1] (fraction of the semi-axis)");
+  }
+  if (const toml::node* n = g.get("refinement")) {
+    const auto v = r.integer(*n, prefix + "refinement");
+    if (v < 0 || v > kMaxRefinement)
+      r.fail(*n, prefix + "refinement", "must be from 0 (icosahedron) to 5, got " + std::to_string(v));
+    kind.refinement = static_cast<int>(v);
   }
   if (const toml::node* n = g.get("roughness")) {
     kind.morphology.roughness = r.number(*n, prefix + "roughness");
@@ -360,16 +366,18 @@ void read_layer(const SceneReader& r, const toml::table& t, std::size_t index, b
 // Checks that need the grains' shapes: roughness within what the mesh can take, and no grain
 // larger than the box.
 void check_shapes(const SceneReader& r, Scene& scene) {
-  const Icosphere sphere = make_icosphere(scene.refinement);
+  std::vector<Icosphere> spheres(kMaxRefinement + 1);
   const double box_min = std::min({scene.box_size[0], scene.box_size[1], scene.box_size[2]});
   for (std::size_t i = 0; i < scene.grains.size(); ++i) {
     const GrainKind& kind = scene.grains[i];
     const std::string prefix = kind.key + ".";
-    const ShapeTemplate shape = make_shape_template(sphere, kind.morphology);
+    const int level = kind_refinement(scene, kind);
+    if (spheres[level].vertices.empty()) spheres[level] = make_icosphere(level);
+    const ShapeTemplate shape = make_shape_template(spheres[level], kind.morphology);
     if (kind.morphology.roughness > shape.max_roughness) {
       std::ostringstream what;
       what << "roughness " << kind.morphology.roughness << " would fold faces of this shape at refinement "
-           << scene.refinement << "; at most " << shape.max_roughness;
+           << level << "; at most " << shape.max_roughness;
       r.fail(kind.source_line, prefix + "roughness", what.str());
     }
     // Largest grain: the top of its largest fraction, scaled like make_prototype does, plus the

@@ -28,11 +28,10 @@ Scene stack_scenes(const Scene& below, const Scene& above, const std::string& pa
                      sides_mode_name(above.sides) + "\"");
   if (below.floor != above.floor)
     throw InputError(where + "its floor mode differs from the scene's [boundaries] floor");
-  if (below.refinement != above.refinement)
-    throw InputError(where + "its grains have refinement " + std::to_string(below.refinement) + ", the scene's " +
-                     std::to_string(above.refinement) + " (all grains of a pack share one refinement)");
   Scene s = above;
   s.grains = below.grains;
+  // Below's kinds keep the refinement they were made with, whatever the new scene's run uses.
+  for (GrainKind& k : s.grains) k.refinement = kind_refinement(below, k);
   s.layers = below.layers;
   const auto shift = static_cast<std::uint32_t>(below.grains.size());
   for (const GrainKind& k : above.grains) s.grains.push_back(k);

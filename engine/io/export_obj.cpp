@@ -6,7 +6,7 @@ namespace s3d {
 
 void write_obj(const Pack& pack, const std::filesystem::path& path) {
   std::string out;
-  out.reserve(pack.vertices.size() * 12 + pack.grains.size() * pack.triangles.size() * 24);
+  out.reserve(pack.vertices.size() * 12 + pack.triangle_count() * 24);
   out += "# settle3d pack: ";
   append_number(out, static_cast<unsigned long long>(pack.grains.size()));
   out += " grains, seed ";
@@ -17,7 +17,7 @@ void write_obj(const Pack& pack, const std::filesystem::path& path) {
     out += "o grain_";
     append_number(out, static_cast<unsigned long long>(g));
     out += '\n';
-    for (std::uint32_t i = 0; i < pack.vertices_per_grain; ++i) {
+    for (std::uint32_t i = 0; i < pack.vertex_count(g); ++i) {
       const auto v = pack.vertex(g, i);
       out += "v ";
       append_number(out, v[0]);
@@ -27,7 +27,7 @@ void write_obj(const Pack& pack, const std::filesystem::path& path) {
       append_number(out, v[2]);
       out += '\n';
     }
-    for (const auto& t : pack.triangles) {
+    for (const auto& t : pack.triangles_of(g)) {
       out += "f ";
       append_number(out, base + t[0]);
       out += ' ';
@@ -36,7 +36,7 @@ void write_obj(const Pack& pack, const std::filesystem::path& path) {
       append_number(out, base + t[2]);
       out += '\n';
     }
-    base += pack.vertices_per_grain;
+    base += pack.vertex_count(g);
   }
   write_file_atomically(path, out);
 }

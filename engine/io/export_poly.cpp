@@ -6,14 +6,14 @@ namespace s3d {
 
 void write_poly(const Pack& pack, const std::filesystem::path& path) {
   const std::size_t n = pack.grains.size();
-  const unsigned long long nodes = n * pack.vertices_per_grain;
+  const unsigned long long nodes = pack.vertices.size() / 3;
   std::string out = "# settle3d pack as a TetGen piecewise linear complex (units mm, y up)\n";
   out += "# Part 1 - node list: <count> <dimension> <attributes> <boundary markers>\n";
   append_number(out, nodes);
   out += " 3 0 0\n";
   unsigned long long id = 1;
   for (std::size_t g = 0; g < n; ++g) {
-    for (std::uint32_t i = 0; i < pack.vertices_per_grain; ++i, ++id) {
+    for (std::uint32_t i = 0; i < pack.vertex_count(g); ++i, ++id) {
       const auto v = pack.vertex(g, i);
       append_number(out, id);
       for (int k = 0; k < 3; ++k) {
@@ -24,11 +24,11 @@ void write_poly(const Pack& pack, const std::filesystem::path& path) {
     }
   }
   out += "# Part 2 - facet list: <count> <boundary markers>; each facet: 1 polygon, 0 holes, marker = grain id + 1\n";
-  append_number(out, static_cast<unsigned long long>(n * pack.triangles.size()));
+  append_number(out, static_cast<unsigned long long>(pack.triangle_count()));
   out += " 1\n";
   for (std::size_t g = 0; g < n; ++g) {
-    const unsigned long long base = 1 + g * pack.vertices_per_grain;
-    for (const auto& t : pack.triangles) {
+    const unsigned long long base = 1 + pack.grains[g].first_vertex;
+    for (const auto& t : pack.triangles_of(g)) {
       out += "1 0 ";
       append_number(out, static_cast<unsigned long long>(g + 1));
       out += "\n3";

@@ -56,7 +56,7 @@ void append_point(std::string& out, const Point& p) {
 }  // namespace
 
 void write_stl(const Pack& pack, const std::filesystem::path& path) {
-  const std::uint64_t count = static_cast<std::uint64_t>(pack.grains.size()) * pack.triangles.size();
+  const std::uint64_t count = pack.triangle_count();
   if (count > std::numeric_limits<std::uint32_t>::max())
     throw InputError(path.string() + ": " + std::to_string(count) +
                      " triangles do not fit a binary STL (at most 4294967295); use the OBJ or VTP export");
@@ -71,7 +71,7 @@ void write_stl(const Pack& pack, const std::filesystem::path& path) {
   put_u32(p, static_cast<std::uint32_t>(count));
   for (std::size_t g = 0; g < pack.grains.size(); ++g) {
     const auto attribute = static_cast<std::uint16_t>((g + 1) & 0xFFFF);
-    for (const auto& t : pack.triangles) {
+    for (const auto& t : pack.triangles_of(g)) {
       const Point a = pack.vertex(g, t[0]), b = pack.vertex(g, t[1]), c = pack.vertex(g, t[2]);
       for (const Point& q : {facet_normal(a, b, c), a, b, c})
         for (int k = 0; k < 3; ++k) put_f32(p, q[k]);
@@ -84,12 +84,12 @@ void write_stl(const Pack& pack, const std::filesystem::path& path) {
 void write_stl_ascii(const Pack& pack, const std::filesystem::path& path) {
   // Coordinates in shortest round-trip double form: the ASCII file is exact, unlike the binary one.
   std::string out;
-  out.reserve(pack.grains.size() * (pack.triangles.size() * 230 + 40));
+  out.reserve(pack.triangle_count() * 230 + pack.grains.size() * 40);
   for (std::size_t g = 0; g < pack.grains.size(); ++g) {
     std::string name = "grain_";
     append_number(name, static_cast<unsigned long long>(g));
     out += "solid " + name + '\n';
-    for (const auto& t : pack.triangles) {
+    for (const auto& t : pack.triangles_of(g)) {
       const Point a = pack.vertex(g, t[0]), b = pack.vertex(g, t[1]), c = pack.vertex(g, t[2]);
       out += "  facet normal";
       append_point(out, facet_normal(a, b, c));

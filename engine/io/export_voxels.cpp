@@ -259,7 +259,7 @@ Images voxelise(const Pack& pack, const VoxelOptions& options, const Grid& grid)
       kern::periodic_images(scene.box_size[0], scene.box_size[2], scene.sides == SidesMode::periodic);
   for (std::size_t g = 0; g < pack.grains.size(); ++g) {
     double lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
-    for (std::uint32_t i = 0; i < pack.vertices_per_grain; ++i) {
+    for (std::uint32_t i = 0; i < pack.vertex_count(g); ++i) {
       const auto p = pack.vertex(g, i);
       for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
     }
@@ -284,8 +284,9 @@ Images voxelise(const Pack& pack, const VoxelOptions& options, const Grid& grid)
     }
     for (std::uint32_t inst = 0; inst < instances.size(); ++inst) {
       const Instance& in = instances[inst];
-      for (std::uint32_t t = 0; t < pack.triangles.size(); ++t) {
-        const auto& tri = pack.triangles[t];
+      const auto& triangles = pack.triangles_of(in.grain);
+      for (std::uint32_t t = 0; t < triangles.size(); ++t) {
+        const auto& tri = triangles[t];
         double lo = kInf, hi = -kInf;
         for (std::uint32_t v : tri) {
           const double z = pack.vertex(in.grain, v)[2] + in.dz;
@@ -319,7 +320,7 @@ Images voxelise(const Pack& pack, const VoxelOptions& options, const Grid& grid)
       crossings.clear();
       for (std::size_t e = start[k]; e < start[k + 1]; ++e) {
         const Instance& in = instances[entries[e].instance];
-        const auto& tri = pack.triangles[entries[e].triangle];
+        const auto& tri = pack.triangles_of(in.grain)[entries[e].triangle];
         const auto a = pack.vertex(in.grain, tri[0]);
         const auto b = pack.vertex(in.grain, tri[1]);
         const auto c = pack.vertex(in.grain, tri[2]);

@@ -23,7 +23,7 @@ void write_vrml(const Pack& pack, const std::filesystem::path& path) {
       out += k < 2 ? " " : " } }\n";
     }
     out += "  geometry IndexedFaceSet {\n    solid TRUE\n    ccw TRUE\n    coord Coordinate { point [\n";
-    for (std::uint32_t i = 0; i < pack.vertices_per_grain; ++i) {
+    for (std::uint32_t i = 0; i < pack.vertex_count(g); ++i) {
       const auto v = pack.vertex(g, i);
       out += "      ";
       append_number(out, v[0]);
@@ -34,7 +34,7 @@ void write_vrml(const Pack& pack, const std::filesystem::path& path) {
       out += ",\n";
     }
     out += "    ] }\n    coordIndex [\n";
-    for (const auto& t : pack.triangles) {
+    for (const auto& t : pack.triangles_of(g)) {
       out += "      ";
       for (int k = 0; k < 3; ++k) {
         append_number(out, static_cast<unsigned long long>(t[k]));

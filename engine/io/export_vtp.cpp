@@ -56,9 +56,8 @@ void append_array_tag(std::string& out, const ArrayLayout& a, std::uint64_t offs
 
 void write_vtp(const Pack& pack, const std::filesystem::path& path) {
   const std::uint64_t grains = pack.grains.size();
-  const std::uint64_t per_grain = pack.triangles.size();
-  const std::uint64_t points = grains * pack.vertices_per_grain;
-  const std::uint64_t cells = grains * per_grain;
+  const std::uint64_t points = pack.vertices.size() / 3;
+  const std::uint64_t cells = pack.triangle_count();
 
   // Appended blocks in the order they are written below.
   const ArrayLayout cell_arrays[] = {{"grain_id", "Int32", 1, 4, cells},
@@ -99,31 +98,31 @@ void write_vtp(const Pack& pack, const std::filesystem::path& path) {
   const auto block = [&](const ArrayLayout& a) { put_le(out, a.values * a.value_bytes, 8); };
   block(cell_arrays[0]);
   for (std::uint64_t g = 0; g < grains; ++g)
-    for (std::uint64_t t = 0; t < per_grain; ++t) put(out, static_cast<std::int32_t>(g));
+    for (std::size_t t = 0; t < pack.triangles_of(g).size(); ++t) put(out, static_cast<std::int32_t>(g));
   block(cell_arrays[1]);
   for (const PackGrain& pg : pack.grains)
-    for (std::uint64_t t = 0; t < per_grain; ++t) put(out, static_cast<std::int32_t>(pg.kind));
+    for (std::size_t t = 0; t < pack.shapes[pg.shape].triangles.size(); ++t) put(out, static_cast<std::int32_t>(pg.kind));
   block(cell_arrays[2]);
   for (const PackGrain& pg : pack.grains)
-    for (std::uint64_t t = 0; t < per_grain; ++t) put(out, pg.volume);
+    for (std::size_t t = 0; t < pack.shapes[pg.shape].triangles.size(); ++t) put(out, pg.volume);
   block(cell_arrays[3]);
   for (const PackGrain& pg : pack.grains)
-    for (std::uint64_t t = 0; t < per_grain; ++t) put(out, pg.sieve_diameter);
+    for (std::size_t t = 0; t < pack.shapes[pg.shape].triangles.size(); ++t) put(out, pg.sieve_diameter);
   block(cell_arrays[4]);
   for (const PackGrain& pg : pack.grains)
-    for (std::uint64_t t = 0; t < per_grain; ++t) put(out, pg.max_diameter);
+    for (std::size_t t = 0; t < pack.shapes[pg.shape].triangles.size(); ++t) put(out, pg.max_diameter);
   block(cell_arrays[5]);
   for (const PackGrain& pg : pack.grains) {
     const auto c = type_colour(pack.scene.grains[pg.kind].type);
-    for (std::uint64_t t = 0; t < per_grain; ++t)
+    for (std::size_t t = 0; t < pack.shapes[pg.shape].triangles.size(); ++t)
       for (double x : c) out += static_cast<char>(static_cast<unsigned char>(x * 255.0 + 0.5));
   }
   block(point_array);
   for (double x : pack.vertices) put(out, x);
   block(poly_arrays[0]);
   for (std::uint64_t g = 0; g < grains; ++g) {
-    const std::int64_t base = static_cast<std::int64_t>(g * pack.vertices_per_grain);
-    for (const auto& t : pack.triangles)
+    const auto base = static_cast<std::int64_t>(pack.grains[g].first_vertex);
+    for (const auto& t : pack.triangles_of(g))
       for (std::uint32_t v : t) put(out, base + v);
   }
   block(poly_arrays[1]);

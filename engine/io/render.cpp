@@ -32,7 +32,7 @@ void render_pack(const Pack& pack, const RenderOptions& o, const std::filesystem
   if (!device) throw std::runtime_error("Embree: cannot create a device");
   RTCScene scene = rtcNewScene(device);
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  const std::size_t nv = pack.vertices.size() / 3, per = pack.triangles.size();
+  const std::size_t nv = pack.vertices.size() / 3;
   auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, nv));
   for (std::size_t i = 0; i < nv; ++i) {
     vb[3 * i] = static_cast<float>(pack.vertices[3 * i] - centre.x);
@@ -40,11 +40,15 @@ void render_pack(const Pack& pack, const RenderOptions& o, const std::filesystem
     vb[3 * i + 2] = static_cast<float>(pack.vertices[3 * i + 2] - centre.z);
   }
   auto* ib = static_cast<unsigned*>(
-      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, pack.grains.size() * per));
+      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, pack.triangle_count()));
+  std::size_t next = 0;
+  std::vector<std::uint32_t> grain_of_triangle;  // grains may differ in triangle count
+  grain_of_triangle.reserve(pack.triangle_count());
   for (std::size_t g = 0; g < pack.grains.size(); ++g)
-    for (std::size_t t = 0; t < per; ++t)
-      for (int k = 0; k < 3; ++k)
-        ib[3 * (g * per + t) + k] = static_cast<unsigned>(g * pack.vertices_per_grain + pack.triangles[t][k]);
+    for (const auto& t : pack.triangles_of(g)) {
+      for (int k = 0; k < 3; ++k) ib[next++] = static_cast<unsigned>(pack.grains[g].first_vertex + t[k]);
+      grain_of_triangle.push_back(static_cast<std::uint32_t>(g));
+    }
   rtcCommitGeometry(geom);
   rtcAttachGeometry(scene, geom);
   rtcReleaseGeometry(geom);
@@ -113,7 +117,7 @@ void render_pack(const Pack& pack, const RenderOptions& o, const std::filesystem
           if (sr.tfar < 0.0f) lit *= 0.25;  // in shadow
         }
         const double k = 0.35 + 0.65 * lit;
-        const auto& c = colour[pack.grains[rh.hit.primID / per].kind];
+        const auto& c = colour[pack.grains[grain_of_triangle[rh.hit.primID]].kind];
         img.set(x, y, {static_cast<std::uint8_t>(c[0] * k), static_cast<std::uint8_t>(c[1] * k),
                        static_cast<std::uint8_t>(c[2] * k)});
       }

@@ -813,14 +813,13 @@ MeshResult mesh_with_radius(const Pack& pack, double radius, const std::string& 
 Pack window_subpack(const Pack& pack, const std::array<double, 6>& w, WindowCut& cut) {
   Pack sub;
   sub.scene = pack.scene;
-  sub.vertices_per_grain = pack.vertices_per_grain;
-  sub.triangles = pack.triangles;
+  sub.shapes = pack.shapes;
   sub.stats = pack.stats;
   cut.box = w;
   cut.pack_grains = pack.grains.size();
   for (std::size_t g = 0; g < pack.grains.size(); ++g) {
     double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-    for (std::uint32_t i = 0; i < pack.vertices_per_grain; ++i) {
+    for (std::uint32_t i = 0; i < pack.vertex_count(g); ++i) {
       const auto v = pack.vertex(g, i);
       for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], v[a]), hi[a] = std::max(hi[a], v[a]);
     }
@@ -829,10 +828,10 @@ Pack window_subpack(const Pack& pack, const std::array<double, 6>& w, WindowCut&
     if (!inside) continue;
     cut.original_id.push_back(static_cast<std::uint32_t>(g));
     sub.grains.push_back(pack.grains[g]);
-    const std::size_t per = 3 * std::size_t{pack.vertices_per_grain};
-    sub.vertices.insert(sub.vertices.end(), pack.vertices.begin() + static_cast<std::ptrdiff_t>(g * per),
-                        pack.vertices.begin() + static_cast<std::ptrdiff_t>((g + 1) * per));
+    const double* v = pack.vertex_data(g);
+    sub.vertices.insert(sub.vertices.end(), v, v + 3 * std::size_t{pack.vertex_count(g)});
   }
+  sub.index_vertices();
   return sub;
 }
 

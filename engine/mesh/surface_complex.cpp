@@ -29,7 +29,7 @@ double mean_edge_length(const Pack& pack) {
   double sum = 0.0;
   std::size_t count = 0;
   for (std::size_t g = 0; g < pack.grains.size(); ++g)
-    for (const auto& t : pack.triangles)
+    for (const auto& t : pack.triangles_of(g))
       for (int k = 0; k < 3; ++k) {
         const auto a = pack.vertex(g, t[k]), b = pack.vertex(g, t[(k + 1) % 3]);
         sum += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
@@ -52,8 +52,12 @@ Complex::Complex(const Pack& pack, double radius)
       angle_eps_(1e-6),
       grid_(std::max(mean_edge_length(pack), 4.0 * radius), 4.0 * radius) {
   const std::size_t n_grains = pack.grains.size();
-  const std::uint32_t per = pack.vertices_per_grain;
-  const std::size_t n_in = n_grains * per;
+  const std::size_t n_in = pack.vertices.size() / 3;
+  // Which grain each input vertex belongs to (grains may differ in vertex count).
+  std::vector<std::uint32_t> grain_of(n_in);
+  for (std::size_t g = 0; g < n_grains; ++g)
+    std::fill_n(grain_of.begin() + static_cast<std::ptrdiff_t>(pack.grains[g].first_vertex), pack.vertex_count(g),
+                static_cast<std::uint32_t>(g));
   auto at = [&](std::size_t i) {
     return Vec3{pack.vertices[3 * i], pack.vertices[3 * i + 1], pack.vertices[3 * i + 2]};
   };
@@ -75,7 +79,7 @@ Complex::Complex(const Pack& pack, double radius)
           const auto it = cells.find(cell_key(x, y, z));
           if (it == cells.end()) continue;
           for (std::uint32_t j : it->second) {
-            if (j <= i || j / per == i / per) continue;
+            if (j <= i || grain_of[j] == grain_of[i]) continue;
             const double d = norm(at(j) - p);
             if (d < radius) pairs.emplace_back(d, static_cast<std::uint32_t>(i), j);
           }
@@ -87,7 +91,7 @@ Complex::Complex(const Pack& pack, double radius)
   std::vector<std::vector<std::uint32_t>> cluster_grains(n_in);
   for (std::size_t i = 0; i < n_in; ++i) {
     parent[i] = static_cast<std::uint32_t>(i);
-    cluster_grains[i] = {static_cast<std::uint32_t>(i / per)};
+    cluster_grains[i] = {grain_of[i]};
   }
   auto find = [&](std::uint32_t x) {
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
@@ -135,11 +139,13 @@ Complex::Complex(const Pack& pack, double radius)
     cg_.push_back({g.cg[0], g.cg[1], g.cg[2]});
     volume_.push_back(g.volume);
   }
-  faces_.reserve(n_grains * pack.triangles.size() * 2);
-  for (std::size_t g = 0; g < n_grains; ++g)
-    for (const auto& t : pack.triangles)
-      add_face({input_node_[g * per + t[0]], input_node_[g * per + t[1]], input_node_[g * per + t[2]]},
+  faces_.reserve(pack.triangle_count() * 2);
+  for (std::size_t g = 0; g < n_grains; ++g) {
+    const std::size_t first = pack.grains[g].first_vertex;
+    for (const auto& t : pack.triangles_of(g))
+      add_face({input_node_[first + t[0]], input_node_[first + t[1]], input_node_[first + t[2]]},
                static_cast<std::int32_t>(g), kPoreRegion, kNone);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,5 +1,6 @@
 #include "settle3d/pack_file.h"
 
+#include <algorithm>
 #include <bit>
 #include <cstdio>
 #include <cstring>
@@ -82,18 +83,25 @@ class Reader {
   std::size_t n_, at_ = 0;
 };
 
-// Parts 4-6 of the payload: the topology, the grains' records and their vertices.
-void write_geometry(Writer& w, const Pack& pack) {
-  w.u32(pack.vertices_per_grain);
-  w.u64(pack.triangles.size());
-  for (const auto& t : pack.triangles)
-    for (std::uint32_t k : t) w.u32(k);
+// Parts 4-6 of the payload: the topologies, the grains' records and their vertices. Formats 1
+// and 2 hold one topology shared by every grain; format 3 a table of them and each grain's index.
+void write_geometry(Writer& w, const Pack& pack, std::uint32_t version) {
+  const bool shape_table = version >= 3;
+  if (shape_table) w.u64(pack.shapes.size());
+  for (const PackShape& shape : pack.shapes) {
+    w.u32(shape.vertex_count);
+    w.u64(shape.triangles.size());
+    for (const auto& t : shape.triangles)
+      for (std::uint32_t k : t) w.u32(k);
+    if (!shape_table) break;
+  }
   w.u64(pack.grains.size());
   for (const PackGrain& g : pack.grains) {
     w.u32(g.kind);
     w.u32(g.fraction);
     w.u32(g.class_id);
     w.u32(g.steps);
+    if (shape_table) w.u32(g.shape);
     w.u64(g.stream_index);
     for (double v : {g.sieve_diameter, g.volume, g.area, g.mass_g, g.max_diameter, g.bounding_radius}) w.f64(v);
     for (double v : g.cg) w.f64(v);
@@ -103,11 +111,18 @@ void write_geometry(Writer& w, const Pack& pack) {
   for (double v : pack.vertices) w.f64(v);
 }
 
+// Whether every grain has shape 0 (a pack formats 1 and 2 can hold).
+bool single_shape(const Pack& pack) {
+  return pack.shapes.size() == 1 &&
+         std::all_of(pack.grains.begin(), pack.grains.end(), [](const PackGrain& g) { return g.shape == 0; });
+}
+
 }  // namespace
 
 std::uint64_t pack_hash(const Pack& pack) {
+  // A pack of one topology hashes as it did before format 3, so hashes of existing scenes stay.
   Writer w;
-  write_geometry(w, pack);
+  write_geometry(w, pack, single_shape(pack) ? 2 : 3);
   return fnv1a(w.bytes().data(), w.bytes().size());
 }
 
@@ -123,6 +138,9 @@ void write_pack_file(const Pack& pack, const std::filesystem::path& path, std::u
                      std::to_string(kPackFileVersion) + ")");
   if (version == 1 && (pack.scene.layers.size() > 1 || !pack.scene.foundation.empty()))
     throw InputError(path.string() + ": pack format 1 has no layers; this pack needs format 2");
+  if (version < 3 && !single_shape(pack))
+    throw InputError(path.string() + ": pack formats 1 and 2 hold one grain topology; this pack has " +
+                     std::to_string(pack.shapes.size()) + " and needs format 3");
   Writer w;
   w.str(pack.scene.text);
   w.str(pack.scene.source.string());
@@ -147,7 +165,7 @@ void write_pack_file(const Pack& pack, const std::filesystem::path& path, std::u
       w.u64(f.max_grains);
     }
   }
-  write_geometry(w, pack);
+  write_geometry(w, pack, version);
 
   std::string file(kMagic, 8);
   Writer h;
@@ -229,31 +247,38 @@ Pack read_pack_file(const std::filesystem::path& path) {
     }
   }
   if (st.layer >= pack.scene.layers.size()) r.fail("corrupt: the run's layer is not in the scene");
-  pack.vertices_per_grain = r.u32();
-  const std::uint64_t triangles = r.count(12, "triangle list");
-  pack.triangles.resize(triangles);
-  for (auto& t : pack.triangles)
-    for (std::uint32_t& k : t) {
-      k = r.u32();
-      if (k >= pack.vertices_per_grain) r.fail("corrupt: a triangle names a vertex beyond the grain's");
-    }
-  const std::uint64_t grains = r.count(16 + 8 + 13 * 8, "grain list");
+  const std::uint64_t shapes = version >= 3 ? r.count(12, "shape list") : 1;
+  if (shapes == 0) r.fail("corrupt: no grain topology");
+  pack.shapes.resize(shapes);
+  for (PackShape& shape : pack.shapes) {
+    shape.vertex_count = r.u32();
+    shape.triangles.resize(r.count(12, "triangle list"));
+    for (auto& t : shape.triangles)
+      for (std::uint32_t& k : t) {
+        k = r.u32();
+        if (k >= shape.vertex_count) r.fail("corrupt: a triangle names a vertex beyond the grain's");
+      }
+  }
+  const std::uint64_t grains = r.count(16 + (version >= 3 ? 4 : 0) + 8 + 13 * 8, "grain list");
   pack.grains.resize(grains);
   for (PackGrain& g : pack.grains) {
     g.kind = r.u32();
     g.fraction = r.u32();
     g.class_id = r.u32();
     g.steps = r.u32();
+    g.shape = version >= 3 ? r.u32() : 0;
     g.stream_index = r.u64();
     for (double* v : {&g.sieve_diameter, &g.volume, &g.area, &g.mass_g, &g.max_diameter, &g.bounding_radius}) *v = r.f64();
     for (double& v : g.cg) v = r.f64();
     for (double& v : g.orientation) v = r.f64();
     if (g.kind >= pack.scene.grains.size() || g.fraction >= pack.scene.grains[g.kind].fractions.size())
       r.fail("corrupt: a grain's type or size class is not in the scene");
+    if (g.shape >= shapes) r.fail("corrupt: a grain names a topology beyond the pack's");
     g.layer = layer_of_kind(pack.scene, g.kind);
   }
+  const std::uint64_t vertex_total = pack.index_vertices();
   const std::uint64_t values = r.count(8, "vertex list");
-  if (values != grains * pack.vertices_per_grain * 3) r.fail("corrupt: vertex count does not match the grains");
+  if (values != vertex_total * 3) r.fail("corrupt: vertex count does not match the grains");
   pack.vertices.resize(values);
   for (double& v : pack.vertices) v = r.f64();
   if (!r.done()) r.fail("corrupt: unexpected data after the vertices");

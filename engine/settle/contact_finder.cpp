@@ -40,9 +40,10 @@ void ContactFinder::prepare_moving(const FallingGrain& grain) {
   grain.world_vertices(world_);
   bounds_ = Aabb{};
   for (const Vec3& v : world_) bounds_.grow(v);
-  const std::uint32_t per = store_.triangles_per_patch();
+  const std::uint32_t per = triangles_per_patch(topo.triangles.size());
+  moving_per_patch_ = per;
   tri_box_.resize(topo.triangles.size());
-  patch_box_.assign(store_.patches_per_grain(), Aabb{});
+  patch_box_.assign((topo.triangles.size() + per - 1) / per, Aabb{});
   for (std::size_t t = 0; t < topo.triangles.size(); ++t) {
     Aabb b;
     for (std::uint32_t k : topo.triangles[t].v) b.grow(world_[k]);
@@ -84,19 +85,21 @@ void ContactFinder::find_planes(TouchingPairs& pairs) {
 // same order as an all-pairs loop would run them, so the contacts and their order are the same.
 void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& c, TouchingPairs& pairs) {
   using PairKind = TouchingPair::Kind;
-  const Topology& topo = grain.topology();
+  const Topology& topo = grain.topology();  // the moving grain's
   const std::uint32_t g = c.id;
   const Vec3 o = c.offset;
   const Aabb reach = bounds_.expanded(tol_);
   const Aabb region = intersection(store_.grain(g).bounds.translated(o), reach);
   if (region.lo.x > region.hi.x || region.lo.y > region.hi.y || region.lo.z > region.hi.z) return;
-  const std::uint32_t per = store_.triangles_per_patch();
-  const std::uint32_t patches = store_.patches_per_grain();
+  const GrainView gv = store_.view(g);
+  const Topology& stopo = gv.mesh();  // the settled grain's
+  const auto moving_triangles = static_cast<std::uint32_t>(topo.triangles.size());
   near_.clear();
   for (auto& column : near_box_) column.clear();
-  for (std::uint32_t mp = 0; mp < patches; ++mp) {
+  for (std::uint32_t mp = 0; mp < patch_box_.size(); ++mp) {
     if (!patch_box_[mp].overlaps(region)) continue;
-    for (std::uint32_t mt = mp * per; mt < (mp + 1) * per; ++mt) {
+    for (std::uint32_t mt = mp * moving_per_patch_, end = std::min(moving_triangles, (mp + 1) * moving_per_patch_);
+         mt < end; ++mt) {
       const Aabb& b = tri_box_[mt];
       if (!b.overlaps(region)) continue;
       near_.push_back(mt);
@@ -112,9 +115,9 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
   const double tol2 = tol_ * tol_;
   const double bound = 2.0 * tol_;
   // The settled grain's vertices (at its periodic image) as they are needed.
-  if (settled_.size() != store_.vertices_per_grain()) {
-    settled_.resize(store_.vertices_per_grain());
-    settled_stamp_.assign(store_.vertices_per_grain(), 0);
+  if (settled_.size() != store_.max_vertices()) {
+    settled_.resize(store_.max_vertices());
+    settled_stamp_.assign(store_.max_vertices(), 0);
   }
   if (++stamp_ == 0) {
     std::fill(settled_stamp_.begin(), settled_stamp_.end(), 0);
@@ -123,14 +126,16 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
   auto vertex = [&](std::uint32_t i) {
     if (settled_stamp_[i] != stamp_) {
       settled_stamp_[i] = stamp_;
-      settled_[i] = store_.vertex(g, i) + o;
+      settled_[i] = gv.vertex(i) + o;
     }
     return settled_[i];
   };
-  for (std::uint32_t p = 0; p < patches; ++p) {
-    if (!store_.patch_bounds(g, p).translated(o).overlaps(region)) continue;
-    for (std::uint32_t st = p * per; st < (p + 1) * per; ++st) {
-      const Triangle& tri = topo.triangles[st];
+  const std::uint32_t per = gv.topology->triangles_per_patch;
+  const auto settled_triangles = static_cast<std::uint32_t>(stopo.triangles.size());
+  for (std::uint32_t p = 0; p < gv.topology->patches; ++p) {
+    if (!gv.patch_bounds[p].translated(o).overlaps(region)) continue;
+    for (std::uint32_t st = p * per, end = std::min(settled_triangles, (p + 1) * per); st < end; ++st) {
+      const Triangle& tri = stopo.triangles[st];
       const Vec3 a = vertex(tri.v[0]), b = vertex(tri.v[1]), d = vertex(tri.v[2]);
       Aabb sb;
       sb.grow(a);
@@ -138,7 +143,7 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
       sb.grow(d);
       if (!sb.overlaps(region)) continue;
       const Aabb sbt = sb.expanded(tol_);
-      const Vec3 sn = store_.normal(g, st);
+      const Vec3 sn = gv.normal(st);
       // The moving triangles whose boxes meet this one, in ascending order (the order of the
       // contacts): batched box tests, or one by one with the reference kernels and for short
       // lists (where the batch's set-up costs more than it saves).
@@ -192,7 +197,7 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
           }
         }
         for (int ke = 0; ke < 3; ++ke) {
-          const Edge& se = topo.edges[topo.triangle_edges[st][ke]];
+          const Edge& se = stopo.edges[stopo.triangle_edges[st][ke]];
           if (edge_far(sd, tri, se)) continue;
           const Vec3 s0 = settled_[se.v[0]], s1 = settled_[se.v[1]];
           for (int km = 0; km < 3; ++km) {
@@ -204,7 +209,7 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
             // Ends touching are vertex-face contacts, found above.
             if (cs.s <= 0.0 || cs.s >= 1.0 || cs.t <= 0.0 || cs.t >= 1.0) continue;
             // Normal across both edges, out of the settled solid (as the drop's post-selection).
-            const Vec3 outward = store_.normal(g, se.tri[0]) + store_.normal(g, se.tri[1]);
+            const Vec3 outward = gv.normal(se.tri[0]) + gv.normal(se.tri[1]);
             const Vec3 s10 = s1 - s0;
             const Vec3 n = kern::edge_contact_normal(m1 - m0, s10, outward, kern::norm(m1 - m0), kern::norm(s10));
             add(raw_, 0.5 * (cs.on_first + cs.on_second), n, ContactKind::grain, g, false);

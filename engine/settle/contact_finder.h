@@ -54,7 +54,8 @@ class ContactFinder {
   double tol_ = 0.0;
   std::vector<Vec3> world_;
   Aabb bounds_;
-  std::vector<Aabb> tri_box_, patch_box_;
+  std::vector<Aabb> tri_box_, patch_box_;  // the moving grain's triangles and patches
+  std::uint32_t moving_per_patch_ = 1;
   std::vector<CandidateGrain> candidates_;
   std::vector<std::uint32_t> near_;  // moving triangles in the overlap with the settled grain
   std::vector<double> near_box_[6];   // their boxes, lo x y z then hi x y z

@@ -35,7 +35,7 @@ void FiniteVolumeGrid::insert(std::uint32_t id, Vec3 cg) {
   const int j = cell_index(cg.y, origin_.y, ny_);
   const int k = cell_index(cg.z, origin_.z, nz_);
   std::atomic<std::uint32_t>& head = head_[(std::size_t(j) * nz_ + k) * nx_ + i];
-  *next_.append(1) = head.load(std::memory_order_relaxed);
+  *next_.at_mut(next_.append(1)) = head.load(std::memory_order_relaxed);
   head.store(id, std::memory_order_release);
 }
 

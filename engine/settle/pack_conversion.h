@@ -21,7 +21,8 @@ SettledGrain settled_grain(const PackGrain& grain, const Aabb& bounds);
 
 Pack make_pack(const Scene& scene, const SettledStore& store, RunStats stats);
 
-// Puts a saved pack's grains back into an empty store and grid, in id order.
-void resume_from(const Pack& pack, SettledStore& store, FiniteVolumeGrid& grid);
+// Puts a saved pack's grains back into an empty store and grid, in id order. Throws InputError
+// naming pack_name when a grain's topology is none of the store's.
+void resume_from(const Pack& pack, SettledStore& store, FiniteVolumeGrid& grid, const std::string& pack_name);
 
 }  // namespace s3d

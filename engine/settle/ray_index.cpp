@@ -41,8 +41,9 @@ void RayIndex::update() {
 }
 
 void RayIndex::commit() {
-  const Topology& topo = store_.topology();
   for (auto g = indexed_; g < store_.size(); ++g) {
+    // The index buffer is shared with the store's topology, which never moves.
+    const Topology& topo = store_.topology(g);
     RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto& buf = impl_->vertices.emplace_back(std::size_t(topo.vertex_count) * 3 + 1, 0.0f);
     const auto xs = store_.xs(g), ys = store_.ys(g), zs = store_.zs(g);

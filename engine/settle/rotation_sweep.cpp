@@ -60,10 +60,11 @@ double point_box_distance(Vec3 p, const Aabb& b) {
 RotationSweep::RotationSweep(GridView& view, const Boundary& boundary, KernelVariant kernels)
     : view_(view), store_(view.store()), boundary_(boundary), batched_(is_batched(kernels)), isa_(isa_of(kernels)) {
   for (AxialIndex* index : {&vertex_index_, &tri_index_, &edge_index_}) index->set_isa(isa_);
-  vertex_stamp_.assign(store_.vertices_per_grain(), 0);
-  edge_stamp_.assign(store_.topology().edges.size(), 0);
-  mvertex_stamp_.assign(store_.vertices_per_grain(), 0);
-  medge_stamp_.assign(store_.topology().edges.size(), 0);
+  // The moving grain's topology is one of the store's, so its largest counts cover both sides.
+  vertex_stamp_.assign(store_.max_vertices(), 0);
+  edge_stamp_.assign(store_.max_edges(), 0);
+  mvertex_stamp_.assign(store_.max_vertices(), 0);
+  medge_stamp_.assign(store_.max_edges(), 0);
 }
 
 // A fresh mark for the "already seen" stamps; all are cleared once every 2^32 uses.
@@ -80,6 +81,7 @@ std::uint32_t RotationSweep::next_stamp() {
 // grain in it, and its leading features.
 void RotationSweep::prepare_moving(const FallingGrain& grain, const RotationAxis& axis) {
   const Topology& topo = grain.topology();
+  moving_topology_ = &topo;
   size_ = grain.spec().prototype.sieve_diameter;
   tol_ = kern::kContactRelTol * size_;
   // Features this close to the axis have no reliable angle: their arc counts as full.
@@ -279,10 +281,10 @@ void RotationSweep::flush(double& best, bool& found) {
 
 // Stage 3: one settled grain's feature pairs that can meet the leading features before `best`.
 void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& found) {
-  const Topology& topo = store_.topology();
+  const GrainView gv = store_.view(c.id);
+  const Topology& topo = gv.mesh();
   const Frame& f = frame_;
   const double tol = tol_;
-  const std::uint32_t g = c.id;
   const Vec3 o = c.offset;
   next_stamp();
   const Aabb ball = Aabb{f.origin, f.origin}.expanded(reach_ + tol);
@@ -290,7 +292,7 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
   auto vertex = [&](std::uint32_t i) {
     if (ready_[i] != stamp_) {
       ready_[i] = stamp_;
-      sv_[i] = f.to(store_.vertex(g, i) + o);
+      sv_[i] = f.to(gv.vertex(i) + o);
       srad_[i] = radius(sv_[i]);
       sphi_[i] = std::atan2(sv_[i].y, sv_[i].x);
     }
@@ -298,19 +300,20 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
   auto make_room = [&](auto& block) {
     if (block.full()) flush(best, found);
   };
-  const std::uint32_t per = store_.triangles_per_patch();
-  for (std::uint32_t p = 0; p < store_.patches_per_grain(); ++p) {
+  const std::uint32_t per = gv.topology->triangles_per_patch;
+  const auto triangles = static_cast<std::uint32_t>(topo.triangles.size());
+  for (std::uint32_t p = 0; p < gv.topology->patches; ++p) {
     // The grain sweeps a cylinder about the axis: axial range mz, radius up to mrho.hi. A patch
     // can only be met if its bounding sphere reaches into that cylinder, and not before its bound.
     ++stats_.patches_tested;
-    const Aabb pb = store_.patch_bounds(g, p).translated(o);
+    const Aabb pb = gv.patch_bounds[p].translated(o);
     if (!pb.overlaps(ball)) continue;
     const Vec3 centre = f.to(0.5 * (pb.lo + pb.hi));
     const double r = 0.5 * kern::norm(pb.hi - pb.lo) + tol;
     if (centre.z + r < mz_.lo || centre.z - r > mz_.hi || radius(centre) - r > mrho_.hi) continue;
     if (bound_to(pb) > best) continue;
     ++stats_.patches_visited;
-    for (std::uint32_t st = p * per; st < (p + 1) * per; ++st) {
+    for (std::uint32_t st = p * per, end = std::min(triangles, (p + 1) * per); st < end; ++st) {
       const Triangle& tri = topo.triangles[st];
       vertex(tri.v[0]);
       vertex(tri.v[1]);
@@ -322,7 +325,7 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
       tz.grow(d.z);
       if (!tz.overlaps(mz_, tol)) continue;
       // Can the turning grain move into this face anywhere? (v . n linear over the face.)
-      const Vec3 n = f.dir(store_.normal(g, st));
+      const Vec3 n = f.dir(gv.normal(st));
       const double into = std::min({-a.y * n.x + a.x * n.y, -b.y * n.x + b.x * n.y, -d.y * n.x + d.x * n.y});
       if (!(into < tol)) continue;
       const double tri_rho = std::max({srad_[tri.v[0]], srad_[tri.v[1]], srad_[tri.v[2]]});
@@ -345,7 +348,7 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
           if (q.z >= mz_.lo - tol && q.z <= mz_.hi + tol && srad_[sv] <= mrho_.hi + tol) {
             const AngularArc q_arc = srad_[sv] < near_axis_ ? AngularArc{} : point_arc(sphi_[sv]);
             tri_index_.visit({q.z, q.z, srad_[sv], srad_[sv], q_arc}, tol, best + kArcSlack, [&](std::uint32_t i) {
-              const Triangle& m = topo.triangles[lead_tri_[i].id];
+              const Triangle& m = moving_topology_->triangles[lead_tri_[i].id];
               make_room(triangle_point_);
               triangle_point_.push(q, mv_[m.v[0]], mv_[m.v[1]], mv_[m.v[2]]);
               ++stats_.triangle_point_pairs;
@@ -364,7 +367,7 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
           Extent er;
           radial_extent(n0, n1, srad_[e.v[0]], srad_[e.v[1]], er.lo, er.hi);
           if (!er.overlaps(mrho_, tol)) continue;
-          const Vec3 bn = f.dir(store_.normal(g, e.tri[0]) + store_.normal(g, e.tri[1]));
+          const Vec3 bn = f.dir(gv.normal(e.tri[0]) + gv.normal(e.tri[1]));
           const AngularArc e_arc = segment_arc(sphi_[e.v[0]], sphi_[e.v[1]], er.lo, near_axis_);
           edge_index_.visit({ez.lo, ez.hi, er.lo, er.hi, e_arc}, tol, best + kArcSlack, [&](std::uint32_t i) {
             const LeadEdge& me = lead_edge_[i];
@@ -391,10 +394,10 @@ SweepResult RotationSweep::sweep(const FallingGrain& grain, const RotationAxis& 
   sweep_planes(best, found, result);
 
   rank_candidates(axis, touching);
-  sv_.resize(store_.vertices_per_grain());
-  srad_.resize(store_.vertices_per_grain());
-  sphi_.resize(store_.vertices_per_grain());
-  if (ready_.size() != store_.vertices_per_grain()) ready_.assign(store_.vertices_per_grain(), 0);
+  sv_.resize(store_.max_vertices());
+  srad_.resize(store_.max_vertices());
+  sphi_.resize(store_.max_vertices());
+  if (ready_.size() != store_.max_vertices()) ready_.assign(store_.max_vertices(), 0);
   for (const Ranked& r : ranked_) {
     if (r.bound > best) break;  // every later grain is farther still
     ++stats_.visited_grains;

@@ -133,6 +133,7 @@ class RotationSweep {
   std::vector<double> mrad_;  // their distance from the axis
   std::vector<double> mphi_;  // and angle about it
   std::vector<LeadTriangle> lead_tri_;  // faces that turn outwards somewhere
+  const Topology* moving_topology_ = nullptr;  // the grain in motion's (settled grains may differ)
   std::vector<std::uint32_t> lead_vertex_;
   std::vector<LeadEdge> lead_edge_;
   AxialIndex vertex_index_, tri_index_, edge_index_;  // indices into the lead_* lists

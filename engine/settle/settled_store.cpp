@@ -5,41 +5,60 @@
 
 namespace s3d {
 
-SettledStore::SettledStore(const Topology& topology, std::uint64_t capacity) : topology_(topology) {
-  triangles_ = static_cast<std::uint32_t>(topology_.triangles.size());
-  const std::uint32_t f = triangles_;
-  triangles_per_patch_ = 1;
-  while (triangles_per_patch_ < 16 && f % (triangles_per_patch_ * 4) == 0 &&
-         f / (triangles_per_patch_ * 4) >= 20)
-    triangles_per_patch_ *= 4;
-  patches_per_grain_ = f / triangles_per_patch_;
+std::uint32_t triangles_per_patch(std::size_t triangles) {
+  std::uint32_t per = 1;
+  while (per < 16 && triangles >= std::size_t{20} * per * 4) per *= 4;
+  return per;
+}
 
-  // Blocks of about 1 MiB (a power of two grains, 1 to 4096).
-  const std::size_t bytes_per_grain = sizeof(SettledGrain) + 3 * sizeof(double) * (topology_.vertex_count + f) +
-                                      (sizeof(Aabb) + sizeof(double)) * patches_per_grain_;
-  shift_ = 0;
-  while (shift_ < 12 && (std::size_t(2) << shift_) * bytes_per_grain <= (std::size_t(1) << 20)) ++shift_;
-  mask_ = (1u << shift_) - 1;
-  const std::size_t per_block = std::size_t(1) << shift_;
-  // Ids are 32 bits, and no machine holds more than 64 GiB of grains: the directory of blocks is
-  // sized for the capacity within those limits (a few pointers per block).
+SettledStore::SettledStore(const std::vector<Topology>& topologies, std::uint64_t capacity) {
+  std::size_t most_vertices = 1, most_triangles = 1, most_patches = 1, bytes_per_grain = sizeof(SettledGrain);
+  for (const Topology& t : topologies) {
+    StoreTopology st{t, 1, 0};
+    const auto f = static_cast<std::uint32_t>(t.triangles.size());
+    st.triangles_per_patch = triangles_per_patch(f);
+    st.patches = (f + st.triangles_per_patch - 1) / st.triangles_per_patch;
+    topologies_.push_back(std::move(st));
+    most_vertices = std::max<std::size_t>(most_vertices, t.vertex_count);
+    most_triangles = std::max<std::size_t>(most_triangles, f);
+    most_patches = std::max<std::size_t>(most_patches, topologies_.back().patches);
+    max_vertices_ = std::max(max_vertices_, t.vertex_count);
+    max_edges_ = std::max(max_edges_, static_cast<std::uint32_t>(t.edges.size()));
+  }
+  bytes_per_grain = std::max(bytes_per_grain, sizeof(SettledGrain) + sizeof(Slot) +
+                                                  3 * sizeof(double) * (most_vertices + most_triangles) +
+                                                  (sizeof(Aabb) + sizeof(double)) * most_patches);
+  // Ids are 32 bits, and no machine holds more than 64 GiB of grains: the directories of blocks
+  // are sized for the capacity within those limits (a few pointers per block).
   const std::uint64_t memory_limit = (std::uint64_t(64) << 30) / bytes_per_grain;
   const std::size_t grains = std::max<std::uint64_t>(1, std::min({capacity, memory_limit, std::uint64_t(0xFFFFFFFEull)}));
   capacity_ = grains;
-  records_ = AppendOnlyArray<SettledGrain>(per_block, grains);
+  // Blocks of about 1 MiB each (at least one grain's run).
+  auto block_of = [](std::size_t element_bytes) { return (std::size_t(1) << 20) / element_bytes; };
+  records_ = AppendOnlyArray<SettledGrain>(block_of(sizeof(SettledGrain)), grains);
+  slots_ = AppendOnlyArray<Slot>(block_of(sizeof(Slot)), grains);
   for (auto* v : {&vx_, &vy_, &vz_})
-    *v = AppendOnlyArray<double>(per_block * topology_.vertex_count, grains * topology_.vertex_count);
-  for (auto* v : {&nx_, &ny_, &nz_}) *v = AppendOnlyArray<double>(per_block * f, grains * f);
-  patch_bounds_ = AppendOnlyArray<Aabb>(per_block * patches_per_grain_, grains * patches_per_grain_);
-  patch_max_ny_ = AppendOnlyArray<double>(per_block * patches_per_grain_, grains * patches_per_grain_);
+    *v = AppendOnlyArray<double>(block_of(sizeof(double)), grains * most_vertices, most_vertices);
+  for (auto* v : {&nx_, &ny_, &nz_})
+    *v = AppendOnlyArray<double>(block_of(sizeof(double)), grains * most_triangles, most_triangles);
+  patch_bounds_ = AppendOnlyArray<Aabb>(block_of(sizeof(Aabb)), grains * most_patches, most_patches);
+  patch_max_ny_ = AppendOnlyArray<double>(block_of(sizeof(double)), grains * most_patches, most_patches);
 }
 
-std::uint32_t SettledStore::add(const SettledGrain& grain, std::span<const Vec3> world_vertices) {
-  assert(world_vertices.size() == topology_.vertex_count);
+std::uint32_t SettledStore::add(const SettledGrain& grain, std::uint32_t topology,
+                                std::span<const Vec3> world_vertices) {
+  const StoreTopology& st = topologies_.at(topology);
+  const Topology& mesh = st.mesh;
+  assert(world_vertices.size() == mesh.vertex_count);
   const std::uint32_t id = size_.load(std::memory_order_relaxed);
-  *records_.append(1) = grain;
-  const std::size_t v = topology_.vertex_count;
-  double *x = vx_.append(v), *y = vy_.append(v), *z = vz_.append(v);
+  *records_.at_mut(records_.append(1)) = grain;
+  Slot slot;
+  slot.topology = topology;
+  const std::size_t v = mesh.vertex_count, f = mesh.triangles.size();
+  slot.vertex = vx_.append(v);
+  vy_.append(v);
+  vz_.append(v);
+  double *x = vx_.at_mut(slot.vertex), *y = vy_.at_mut(slot.vertex), *z = vz_.at_mut(slot.vertex);
   double top = top_.load(std::memory_order_relaxed);
   for (std::size_t i = 0; i < v; ++i) {
     x[i] = world_vertices[i].x;
@@ -47,14 +66,22 @@ std::uint32_t SettledStore::add(const SettledGrain& grain, std::span<const Vec3>
     z[i] = world_vertices[i].z;
     top = std::max(top, world_vertices[i].y);
   }
-  double *nx = nx_.append(triangles_), *ny = ny_.append(triangles_), *nz = nz_.append(triangles_);
-  Aabb* boxes = patch_bounds_.append(patches_per_grain_);
-  double* max_ny = patch_max_ny_.append(patches_per_grain_);
-  for (std::uint32_t p = 0; p < patches_per_grain_; ++p) {
+  // The three coordinate arrays (and the three normal arrays) grow in step, so one index serves
+  // all three.
+  slot.triangle = nx_.append(f);
+  ny_.append(f);
+  nz_.append(f);
+  slot.patch = patch_bounds_.append(st.patches);
+  patch_max_ny_.append(st.patches);
+  double *nx = nx_.at_mut(slot.triangle), *ny = ny_.at_mut(slot.triangle), *nz = nz_.at_mut(slot.triangle);
+  Aabb* boxes = patch_bounds_.at_mut(slot.patch);
+  double* max_ny = patch_max_ny_.at_mut(slot.patch);
+  for (std::uint32_t p = 0; p < st.patches; ++p) {
     Aabb box;
     double patch_ny = -1.0;
-    for (std::uint32_t t = p * triangles_per_patch_; t < (p + 1) * triangles_per_patch_; ++t) {
-      const Triangle& tri = topology_.triangles[t];
+    const std::size_t end = std::min<std::size_t>(f, std::size_t{p + 1} * st.triangles_per_patch);
+    for (std::size_t t = std::size_t{p} * st.triangles_per_patch; t < end; ++t) {
+      const Triangle& tri = mesh.triangles[t];
       const Vec3 n = triangle_normal(world_vertices, tri);
       nx[t] = n.x;
       ny[t] = n.y;
@@ -65,6 +92,7 @@ std::uint32_t SettledStore::add(const SettledGrain& grain, std::span<const Vec3>
     boxes[p] = box;
     max_ny[p] = patch_ny;
   }
+  *slots_.at_mut(slots_.append(1)) = slot;
   top_.store(top, std::memory_order_relaxed);
   largest_radius_.store(std::max(largest_radius_.load(std::memory_order_relaxed), grain.bounding_radius),
                         std::memory_order_relaxed);

@@ -80,7 +80,7 @@ class Run final : public SettlingClient {
         size_(scene_size(scene)),
         process_scenes_(process_scenes(scene, layer_process_)),
         grain_cap_(foundation_grains + scene.max_grains),
-        store_(library_.topology, grain_cap_),
+        store_(library_.topologies, grain_cap_),
         // Cells one largest grain across; the grid reaches a few grains above the box top, where
         // the last grains of a full box settle.
         grid_(origin_, size_, size_.y + 4.0 * library_.largest_diameter,
@@ -118,7 +118,7 @@ class Run final : public SettlingClient {
 
   // A saved pack's grains into the store and grid, its counters, the stream index after it.
   void take_grains_of(const Pack& pack) {
-    resume_from(pack, store_, grid_);
+    resume_from(pack, store_, grid_, options_.on_name);
     rays_.update();
     stats_ = pack.stats;
     stats_.stop_reason.clear();
@@ -174,7 +174,7 @@ class Run final : public SettlingClient {
 
   void settle(Slot& slot, int worker) override {
     Worker& w = *workers_[worker];
-    slot.grain.emplace(slot.spec, library_.topology);
+    slot.grain.emplace(slot.spec, library_.topologies[slot.spec.prototype.topology]);
     slot.log.clear();
     slot.trace.clear();
     w.view.begin(slot.snapshot, &slot.log);
@@ -215,7 +215,7 @@ class Run final : public SettlingClient {
     }
     grain.world_vertices(world_);
     const SettledGrain rec = settled_record(spec, grain, world_, path.translations + path.rotations);
-    const std::uint32_t id = store_.add(rec, world_);
+    const std::uint32_t id = store_.add(rec, spec.prototype.topology, world_);
     grid_.insert(id, rec.cg);
 
     // A layer is full when full_after grains in a row settle entirely above its top (the last

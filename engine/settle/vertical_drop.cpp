@@ -16,8 +16,9 @@ using kern::kNoShift;
 
 VerticalDrop::VerticalDrop(GridView& view, const RayIndex* rays, double floor_y, KernelVariant kernels)
     : view_(view), store_(view.store()), rays_(rays), floor_y_(floor_y), kernels_(kernels), isa_(isa_of(kernels)) {
-  vertex_stamp_.assign(store_.vertices_per_grain(), 0);
-  edge_stamp_.assign(store_.topology().edges.size(), 0);
+  // The stamps serve the falling grain and the settled ones; all topologies are the store's.
+  vertex_stamp_.assign(store_.max_vertices(), 0);
+  edge_stamp_.assign(store_.max_edges(), 0);
 }
 
 void VerticalDrop::prepare_falling(const FallingGrain& grain) {
@@ -68,7 +69,6 @@ double VerticalDrop::ray_bound(const FallingGrain& grain, double cap) {
   double bound = -std::numeric_limits<double>::infinity();
   if (!rays_ || rays_->indexed() == 0) return bound;
   const double start_y = grain.placed() ? grain.cg().y : store_.top() - offset_min_y_ + 1.0;
-  const Topology& topo = store_.topology();
   for (const Vec3& v : fall_vertices_) {
     RayHit hit;
     ++stats_.rays;
@@ -77,10 +77,10 @@ double VerticalDrop::ray_bound(const FallingGrain& grain, double cap) {
     // while no grain is in flight); a newer one would not be this pathway's to see.
     if (hit.grain >= view_.snapshot()) continue;
     // Same facing filter as gather(), so the bound never exceeds what the kernels can reach.
-    if (!(store_.normal_y(hit.grain, hit.triangle) > kFacingNormalY)) continue;
-    const Triangle& tri = topo.triangles[hit.triangle];
-    const Vec3 n0 = store_.vertex(hit.grain, tri.v[0]), n1 = store_.vertex(hit.grain, tri.v[1]),
-               n2 = store_.vertex(hit.grain, tri.v[2]);
+    const GrainView gv = store_.view(hit.grain);
+    if (!(gv.ny[hit.triangle] > kFacingNormalY)) continue;
+    const Triangle& tri = gv.mesh().triangles[hit.triangle];
+    const Vec3 n0 = gv.vertex(tri.v[0]), n1 = gv.vertex(tri.v[1]), n2 = gv.vertex(tri.v[2]);
     // Exact recomputation: the float hit only nominates the triangle.
     const double h = kern::vertical_point_triangle(v, n0, n1, n2).shift;
     if (h != kNoShift && h <= cap && h > bound) {
@@ -97,24 +97,24 @@ void VerticalDrop::gather(const CandidateGrain& c, double best) {
   for (auto& col : se_) col.clear();
   se_out_.clear();
   ++stamp_;
-  const Topology& topo = store_.topology();
-  const std::uint32_t g = c.id;
+  const GrainView gv = store_.view(c.id);
+  const Topology& topo = gv.mesh();
   const Vec3 o = c.offset;
   // A settled point at height y can hold the CG at most at y - offset_min_y_: anything lower than
   // `floor_y` cannot beat the best contact found so far. The margin covers the rounding of
   // (y - offset) + offset, which can exceed y by an ulp: a grain whose flat top is exactly the
   // contact must not be pruned (found by the pack tests).
   const double floor_y = best + offset_min_y_ - margin_;
-  const std::uint32_t per = store_.triangles_per_patch();
-  for (std::uint32_t p = 0; p < store_.patches_per_grain(); ++p) {
-    if (!(store_.patch_max_normal_y(g, p) > kFacingNormalY)) continue;
-    const Aabb pb = store_.patch_bounds(g, p).translated(o);
+  const std::uint32_t per = gv.topology->triangles_per_patch;
+  const auto triangles = static_cast<std::uint32_t>(topo.triangles.size());
+  for (std::uint32_t p = 0; p < gv.topology->patches; ++p) {
+    if (!(gv.patch_max_ny[p] > kFacingNormalY)) continue;
+    const Aabb pb = gv.patch_bounds[p].translated(o);
     if (pb.hi.y < floor_y || !pb.overlaps_xz(footprint_)) continue;
-    for (std::uint32_t t = p * per; t < (p + 1) * per; ++t) {
-      if (!(store_.normal_y(g, t) > kFacingNormalY)) continue;  // only faces looking up are hit
+    for (std::uint32_t t = p * per, end = std::min(triangles, (p + 1) * per); t < end; ++t) {
+      if (!(gv.ny[t] > kFacingNormalY)) continue;  // only faces looking up are hit
       const Triangle& tri = topo.triangles[t];
-      const Vec3 a = store_.vertex(g, tri.v[0]) + o, b = store_.vertex(g, tri.v[1]) + o,
-                 d = store_.vertex(g, tri.v[2]) + o;
+      const Vec3 a = gv.vertex(tri.v[0]) + o, b = gv.vertex(tri.v[1]) + o, d = gv.vertex(tri.v[2]) + o;
       if (std::max({a.y, b.y, d.y}) < floor_y) continue;
       if (std::max({a.x, b.x, d.x}) < footprint_.lo.x || std::min({a.x, b.x, d.x}) > footprint_.hi.x ||
           std::max({a.z, b.z, d.z}) < footprint_.lo.z || std::min({a.z, b.z, d.z}) > footprint_.hi.z)
@@ -137,8 +137,7 @@ void VerticalDrop::gather(const CandidateGrain& c, double best) {
         const std::uint32_t e = topo.triangle_edges[t][k];
         if (edge_stamp_[e] != stamp_) {
           edge_stamp_[e] = stamp_;
-          const Vec3 e0 = store_.vertex(g, topo.edges[e].v[0]) + o,
-                     e1 = store_.vertex(g, topo.edges[e].v[1]) + o;
+          const Vec3 e0 = gv.vertex(topo.edges[e].v[0]) + o, e1 = gv.vertex(topo.edges[e].v[1]) + o;
           if (std::max(e0.y, e1.y) >= floor_y && std::max(e0.x, e1.x) >= footprint_.lo.x &&
               std::min(e0.x, e1.x) <= footprint_.hi.x && std::max(e0.z, e1.z) >= footprint_.lo.z &&
               std::min(e0.z, e1.z) <= footprint_.hi.z) {
@@ -148,7 +147,7 @@ void VerticalDrop::gather(const CandidateGrain& c, double best) {
             se_[3].push_back(e1.x);
             se_[4].push_back(e1.y);
             se_[5].push_back(e1.z);
-            se_out_.push_back(store_.normal(g, topo.edges[e].tri[0]) + store_.normal(g, topo.edges[e].tri[1]));
+            se_out_.push_back(gv.normal(topo.edges[e].tri[0]) + gv.normal(topo.edges[e].tri[1]));
           }
         }
       }

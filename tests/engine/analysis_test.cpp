@@ -119,9 +119,8 @@ TEST(Analysis, PorosityCountsOnlyWhatIsInsideTheBox) {
   kind.density = 2.0;
   kind.fractions.push_back({"medium_sand", 0.2, 0.63, 100.0});
   pack.scene.grains.push_back(kind);
-  pack.vertices_per_grain = 8;
-  pack.triangles = {{0, 1, 2}, {0, 2, 3}, {4, 6, 5}, {4, 7, 6}, {0, 5, 1}, {0, 4, 5},
-                    {1, 6, 2}, {1, 5, 6}, {2, 7, 3}, {2, 6, 7}, {3, 4, 0}, {3, 7, 4}};
+  pack.shapes = {{8, {{0, 1, 2}, {0, 2, 3}, {4, 6, 5}, {4, 7, 6}, {0, 5, 1}, {0, 4, 5},
+                     {1, 6, 2}, {1, 5, 6}, {2, 7, 3}, {2, 6, 7}, {3, 4, 0}, {3, 7, 4}}}};
   const double unit[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}, {0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}};
   for (double dy : {0.0, 1.5}) {
     for (const auto& p : unit) {
@@ -133,6 +132,7 @@ TEST(Analysis, PorosityCountsOnlyWhatIsInsideTheBox) {
     g.sieve_diameter = 1.0;
     pack.grains.push_back(g);
   }
+  pack.index_vertices();
   const PackAnalysis a = analyze(pack);
   EXPECT_EQ(a.grains_settled, 2u);
   EXPECT_EQ(a.grains_in_box, 2u);

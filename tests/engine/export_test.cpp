@@ -149,17 +149,19 @@ Scene test_scene(P3 origin, P3 size) {
   return scene;
 }
 
-// A pack of shapes sharing one topology (as every pack does), with the grain records filled from
-// the meshes: volume and centroid by the divergence theorem, diameter over vertex pairs.
+// A pack of the shapes (one pack topology per distinct mesh topology, so grains of different
+// refinement mix), with the grain records filled from the meshes: volume and centroid by the
+// divergence theorem, diameter over vertex pairs.
 Pack make_pack(const Scene& scene, const std::vector<Shape>& shapes, const std::vector<std::uint32_t>& kinds) {
   Pack pack;
   pack.scene = scene;
-  pack.triangles = shapes.at(0).triangles;
-  pack.vertices_per_grain = static_cast<std::uint32_t>(shapes[0].vertices.size());
   for (std::size_t g = 0; g < shapes.size(); ++g) {
     const Shape& s = shapes[g];
-    EXPECT_EQ(s.triangles, pack.triangles);
+    const PackShape topology{static_cast<std::uint32_t>(s.vertices.size()), s.triangles};
     PackGrain pg;
+    pg.shape = static_cast<std::uint32_t>(std::find(pack.shapes.begin(), pack.shapes.end(), topology) - pack.shapes.begin());
+    if (pg.shape == pack.shapes.size()) pack.shapes.push_back(topology);
+    pg.first_vertex = pack.vertices.size() / 3;
     pg.kind = kinds.at(g);
     P3 moment{0, 0, 0};
     for (const Tri& t : s.triangles) {
@@ -518,14 +520,15 @@ TEST(ExportStl, BinaryReadsBackWithGrainIds) {
   const auto facets = read_binary_stl(slurp(dir / "pack.stl"), header);
   EXPECT_NE(header.rfind("solid", 0), 0u) << "a binary STL header starting with 'solid' passes for ASCII";
   EXPECT_NE(header.find("grain id + 1"), std::string::npos) << header;
-  ASSERT_EQ(facets.size(), pack.grains.size() * pack.triangles.size());
+  ASSERT_EQ(facets.size(), pack.triangle_count());
+  std::size_t next = 0;
   for (std::size_t g = 0; g < pack.grains.size(); ++g) {
-    for (std::size_t t = 0; t < pack.triangles.size(); ++t) {
-      const StlFacet& f = facets[g * pack.triangles.size() + t];
+    for (const auto& tri : pack.triangles_of(g)) {
+      const StlFacet& f = facets[next++];
       EXPECT_EQ(f.attribute, g + 1);
       std::array<P3, 3> v;
       for (int c = 0; c < 3; ++c) {
-        v[c] = pack.vertex(g, pack.triangles[t][c]);
+        v[c] = pack.vertex(g, tri[c]);
         for (int k = 0; k < 3; ++k) {
           EXPECT_EQ(f.v[c][k], static_cast<float>(v[c][k]));  // float32 rounding of the exact vertex
           EXPECT_NEAR(f.v[c][k], v[c][k], 1e-7 * std::abs(v[c][k]));
@@ -572,9 +575,10 @@ TEST(ExportStl, AsciiHasOneNamedSolidPerGrainWithExactVertices) {
   ASSERT_EQ(solids.size(), pack.grains.size());
   for (std::size_t g = 0; g < solids.size(); ++g) {
     EXPECT_EQ(solids[g].name, "grain_" + std::to_string(g));
-    ASSERT_EQ(solids[g].facets.size(), pack.triangles.size());
-    for (std::size_t t = 0; t < pack.triangles.size(); ++t) {
-      for (int c = 0; c < 3; ++c) EXPECT_EQ(solids[g].facets[t][c], pack.vertex(g, pack.triangles[t][c]));
+    const auto& tris = pack.triangles_of(g);
+    ASSERT_EQ(solids[g].facets.size(), tris.size());
+    for (std::size_t t = 0; t < tris.size(); ++t) {
+      for (int c = 0; c < 3; ++c) EXPECT_EQ(solids[g].facets[t][c], pack.vertex(g, tris[t][c]));
       EXPECT_NEAR(norm(solids[g].normals[t]), 1.0, 1e-12);
     }
   }
@@ -582,8 +586,10 @@ TEST(ExportStl, AsciiHasOneNamedSolidPerGrainWithExactVertices) {
   write_stl(pack, dir / "pack_binary.stl");
   std::string header;
   const auto facets = read_binary_stl(slurp(dir / "pack_binary.stl"), header);
-  ASSERT_EQ(facets.size(), pack.grains.size() * pack.triangles.size());
-  for (std::size_t f = 0; f < facets.size(); ++f) ASSERT_EQ(facets[f].attribute, (f / pack.triangles.size() + 1) & 0xFFFF);
+  ASSERT_EQ(facets.size(), pack.triangle_count());
+  std::size_t f = 0;
+  for (std::size_t g = 0; g < pack.grains.size(); ++g)
+    for (std::size_t t = 0; t < pack.triangles_of(g).size(); ++t, ++f) ASSERT_EQ(facets[f].attribute, (g + 1) & 0xFFFF);
 }
 
 // ---- VTP -----------------------------------------------------------------------------------------
@@ -597,8 +603,8 @@ TEST(ExportVtp, PointsCellsAndCellDataReadBack) {
   EXPECT_EQ(vtp.file.at("type"), "PolyData");
   EXPECT_EQ(vtp.file.at("byte_order"), "LittleEndian");
   EXPECT_EQ(vtp.file.at("header_type"), "UInt64");
-  const std::uint64_t points = pack.grains.size() * pack.vertices_per_grain;
-  const std::uint64_t cells = pack.grains.size() * pack.triangles.size();
+  const std::uint64_t points = pack.vertices.size() / 3;
+  const std::uint64_t cells = pack.triangle_count();
   EXPECT_EQ(std::stoull(vtp.piece.at("NumberOfPoints")), points);
   EXPECT_EQ(std::stoull(vtp.piece.at("NumberOfPolys")), cells);
 
@@ -622,8 +628,12 @@ TEST(ExportVtp, PointsCellsAndCellDataReadBack) {
     EXPECT_EQ(vtp.array(name).type, "Float64");
     ASSERT_EQ(vtp.count(name, 8), cells);
   }
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> cell_of;  // (grain, triangle) of each cell
+  for (std::uint64_t g = 0; g < pack.grains.size(); ++g)
+    for (std::uint64_t t = 0; t < pack.triangles_of(g).size(); ++t) cell_of.emplace_back(g, t);
+  ASSERT_EQ(cell_of.size(), cells);
   for (std::uint64_t c = 0; c < cells; ++c) {
-    const std::uint64_t g = c / pack.triangles.size(), t = c % pack.triangles.size();
+    const auto [g, t] = cell_of[c];
     ASSERT_EQ(vtp.integer("grain_id", c, 4), static_cast<std::int64_t>(g));
     ASSERT_EQ(vtp.integer("type_id", c, 4), pack.grains[g].kind);
     ASSERT_EQ(vtp.real("volume_mm3", c), pack.grains[g].volume);
@@ -632,7 +642,7 @@ TEST(ExportVtp, PointsCellsAndCellDataReadBack) {
     ASSERT_LT(pack.grains[g].sieve_diameter, pack.grains[g].max_diameter);
     ASSERT_EQ(vtp.integer("offsets", c, 8), static_cast<std::int64_t>(3 * (c + 1)));
     for (int k = 0; k < 3; ++k)
-      ASSERT_EQ(vtp.integer("connectivity", 3 * c + k, 8), static_cast<std::int64_t>(g * pack.vertices_per_grain + pack.triangles[t][k]));
+      ASSERT_EQ(vtp.integer("connectivity", 3 * c + k, 8), static_cast<std::int64_t>(pack.grains[g].first_vertex + pack.triangles_of(g)[t][k]));
   }
   // The appended block holds exactly the arrays, end to end.
   std::uint64_t end = 0;

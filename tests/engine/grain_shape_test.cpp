@@ -70,8 +70,7 @@ Pack one_grain(const Mesh& m, const Eigen::Quaterniond& q = Eigen::Quaterniond::
   GrainKind quartz;
   quartz.type = "quartz";
   pack.scene.grains = {quartz};
-  pack.triangles = m.triangles;
-  pack.vertices_per_grain = static_cast<std::uint32_t>(m.vertices.size());
+  pack.shapes = {{static_cast<std::uint32_t>(m.vertices.size()), m.triangles}};
   PackGrain g;
   g.cg = at;
   pack.grains.push_back(g);

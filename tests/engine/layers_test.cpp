@@ -70,11 +70,12 @@ Pack run(const std::string& text, int threads = 1, const Pack* on = nullptr) {
 
 // Grains [first, first + n) of a and grains [0, n) of b: identical records and vertex bits.
 void expect_same_grains(const Pack& a, std::size_t first, const Pack& b, std::size_t n) {
-  ASSERT_EQ(a.vertices_per_grain, b.vertices_per_grain);
+  ASSERT_EQ(a.shapes, b.shapes);
   ASSERT_LE(first + n, a.grains.size());
   ASSERT_LE(n, b.grains.size());
-  const std::size_t per = 3 * a.vertices_per_grain;
-  EXPECT_EQ(std::memcmp(a.vertices.data() + first * per, b.vertices.data(), n * per * sizeof(double)), 0);
+  if (n == 0) return;
+  const std::size_t values = 3 * (b.grains[n - 1].first_vertex + b.vertex_count(n - 1));
+  EXPECT_EQ(std::memcmp(a.vertex_data(first), b.vertices.data(), values * sizeof(double)), 0);
   for (std::size_t g = 0; g < n; ++g) {
     EXPECT_EQ(a.grains[first + g].stream_index, b.grains[g].stream_index);
     EXPECT_EQ(a.grains[first + g].cg, b.grains[g].cg);
@@ -285,6 +286,22 @@ TEST(PackFileVersion, VersionOneFilesStillRead) {
   EXPECT_EQ(back.scene.layers.size(), 1u);
   const Pack layered = run(two_layers(kT));
   EXPECT_THROW(write_pack_file(layered, v1, 1), InputError);
+}
+
+// Format 2 (one topology, before per-grain topologies) reads back to the same pack, layers and all.
+TEST(PackFileVersion, VersionTwoFilesStillRead) {
+  const Pack layered = run(two_layers(kT));
+  ASSERT_EQ(layered.shapes.size(), 1u);
+  const fs::path v2 = temp_file("v2.s3d"), v3 = temp_file("v3.s3d");
+  write_pack_file(layered, v2, 2);
+  write_pack_file(layered, v3);
+  EXPECT_LT(fs::file_size(v2), fs::file_size(v3));  // no per-grain topology index
+  const Pack back = read_pack_file(v2);
+  fs::remove(v2);
+  fs::remove(v3);
+  EXPECT_EQ(pack_hash(back), pack_hash(layered));
+  EXPECT_EQ(back.shapes, layered.shapes);
+  EXPECT_EQ(back.scene.layers.size(), 2u);
 }
 
 }  // namespace

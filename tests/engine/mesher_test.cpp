@@ -40,12 +40,14 @@ fs::path temp_dir(const std::string& name) {
 
 // A grain for a hand-made pack: vertices in world coordinates, properties from the mesh.
 void add_grain(Pack& pack, const Topology& topology, const std::vector<Vec3>& vertices, double sieve) {
-  if (pack.triangles.empty()) {
-    pack.vertices_per_grain = topology.vertex_count;
-    for (const Triangle& t : topology.triangles) pack.triangles.push_back({t.v[0], t.v[1], t.v[2]});
+  if (pack.shapes.empty()) {
+    PackShape& shape = pack.shapes.emplace_back();
+    shape.vertex_count = topology.vertex_count;
+    for (const Triangle& t : topology.triangles) shape.triangles.push_back({t.v[0], t.v[1], t.v[2]});
   }
   const MeshProperties p = compute_properties(vertices, topology);
   PackGrain g;
+  g.first_vertex = pack.vertices.size() / 3;
   g.sieve_diameter = sieve;
   g.volume = p.volume;
   g.area = p.area;

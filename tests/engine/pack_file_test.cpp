@@ -53,7 +53,7 @@ TEST(PackFile, RoundTripIsExact) {
   write_pack_file(pack, path);
   const Pack back = read_pack_file(path);
   expect_same_grains(pack, back);
-  EXPECT_EQ(back.triangles, pack.triangles);
+  EXPECT_EQ(back.shapes, pack.shapes);
   EXPECT_EQ(back.scene.text, pack.scene.text);
   EXPECT_EQ(back.scene.seed, pack.scene.seed);
   EXPECT_EQ(back.stats.stop_reason, pack.stats.stop_reason);

@@ -18,7 +18,7 @@ namespace {
 
 // Point inside a convex grain: on the inner side of every face plane.
 bool inside_convex(const Pack& pack, std::size_t g, const std::array<double, 3>& p) {
-  for (const auto& t : pack.triangles) {
+  for (const auto& t : pack.triangles_of(g)) {
     const auto a = pack.vertex(g, t[0]), b = pack.vertex(g, t[1]), c = pack.vertex(g, t[2]);
     const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
     const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
@@ -68,9 +68,8 @@ Pack cube_pack(Vec3 at) {
   kind.type = "quartz";
   kind.fractions.push_back({"medium_sand", 0.2, 0.63, 100.0});
   pack.scene.grains.push_back(kind);
-  pack.vertices_per_grain = 8;
-  pack.triangles = {{0, 1, 2}, {0, 2, 3}, {4, 6, 5}, {4, 7, 6}, {0, 5, 1}, {0, 4, 5},
-                    {1, 6, 2}, {1, 5, 6}, {2, 7, 3}, {2, 6, 7}, {3, 4, 0}, {3, 7, 4}};
+  pack.shapes = {{8, {{0, 1, 2}, {0, 2, 3}, {4, 6, 5}, {4, 7, 6}, {0, 5, 1}, {0, 4, 5},
+                     {1, 6, 2}, {1, 5, 6}, {2, 7, 3}, {2, 6, 7}, {3, 4, 0}, {3, 7, 4}}}};
   const double unit[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}, {0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}};
   for (const auto& p : unit) {
     pack.vertices.push_back(p[0] + at.x);
@@ -119,6 +118,7 @@ TEST(Contacts, TouchingAndSeparatedGrains) {
     const Pack other = cube_pack({1.2 + gap, 0.3, 0.5});
     pack.vertices.insert(pack.vertices.end(), other.vertices.begin(), other.vertices.end());
     pack.grains.push_back(other.grains[0]);
+    pack.index_vertices();
     const PackContacts c = find_contacts(pack);
     EXPECT_EQ(c.pairs.size(), gap == 0.0 ? 1u : 0u) << gap;
     EXPECT_TRUE(c.per_grain[0].floor);
@@ -132,6 +132,7 @@ TEST(Contacts, ThroughThePeriodicSeam) {
   const Pack other = cube_pack({1.0, 0.0, 0.5});  // x from 1 to 2 = the far side; its image at -1..0
   pack.vertices.insert(pack.vertices.end(), other.vertices.begin(), other.vertices.end());
   pack.grains.push_back(other.grains[0]);
+  pack.index_vertices();
   pack.scene.sides = SidesMode::periodic;
   const PackContacts c = find_contacts(pack);
   // They touch at x = 1 directly and at x = 0 through the seam: still one pair of grains.

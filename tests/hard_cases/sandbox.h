@@ -29,7 +29,7 @@ class Sandbox {
   explicit Sandbox(Scene scene)
       : scene_(std::move(scene)),
         library_(scene_),
-        store_(library_.topology, kCapacity),
+        store_(library_.topologies, kCapacity),
         grid_({scene_.box_origin[0], scene_.box_origin[1], scene_.box_origin[2]},
               {scene_.box_size[0], scene_.box_size[1], scene_.box_size[2]}, scene_.box_size[1] + 10.0,
               std::max(library_.largest_diameter, 1e-3), scene_.sides == SidesMode::periodic, store_.capacity()),
@@ -44,7 +44,7 @@ class Sandbox {
     s.index = next_index_++;
     const GrainKind& kind = scene_.grains[0];
     Rng rng(1, s.index);
-    s.prototype = make_prototype(library_.shapes[0], library_.topology, kind.morphology, d, rng);
+    s.prototype = make_prototype(library_.shapes[0], topology(), kind.morphology, d, rng);
     s.orientation = q.normalized();
     s.x = x;
     s.z = z;
@@ -54,7 +54,7 @@ class Sandbox {
 
   // Places a grain with its CG at cg (no simulation).
   void place(const GrainSpec& s, Vec3 cg) {
-    FallingGrain g(s, library_.topology);
+    FallingGrain g(s, topology());
     g.set_pose(s.orientation, cg);
     settle_record(s, g);
   }
@@ -62,7 +62,7 @@ class Sandbox {
   // Drops a grain through its pathway. Every move is checked; returns the result. The grain joins
   // the settled grains when it settles.
   PathwayResult drop(const GrainSpec& s, std::optional<FallingGrain>* final_pose = nullptr) {
-    FallingGrain g(s, library_.topology);
+    FallingGrain g(s, topology());
     moves_ = 0;
     pathway_.on_move = [&](const FallingGrain& moving) { check_pose(moving); };
     const PathwayResult r = pathway_.run(g);
@@ -79,7 +79,7 @@ class Sandbox {
   }
 
   const SettledStore& store() const { return store_; }
-  const Topology& topology() const { return library_.topology; }
+  const Topology& topology() const { return library_.topologies[library_.shapes[0].topology]; }
   const Scene& scene() const { return scene_; }
   int moves() const { return moves_; }
 
@@ -87,15 +87,17 @@ class Sandbox {
   Pack pack() const {
     Pack p;
     p.scene = scene_;
-    p.vertices_per_grain = store_.vertices_per_grain();
-    for (const Triangle& t : library_.topology.triangles) p.triangles.push_back({t.v[0], t.v[1], t.v[2]});
+    PackShape& shape = p.shapes.emplace_back();
+    shape.vertex_count = topology().vertex_count;
+    for (const Triangle& t : topology().triangles) shape.triangles.push_back({t.v[0], t.v[1], t.v[2]});
     for (std::uint32_t g = 0; g < store_.size(); ++g) {
       PackGrain pg;
       pg.sieve_diameter = store_.grain(g).sieve_diameter;
       pg.cg = {store_.grain(g).cg.x, store_.grain(g).cg.y, store_.grain(g).cg.z};
       p.grains.push_back(pg);
+      p.grains.back().first_vertex = p.vertices.size() / 3;
       const auto xs = store_.xs(g), ys = store_.ys(g), zs = store_.zs(g);
-      for (std::uint32_t i = 0; i < store_.vertices_per_grain(); ++i) p.vertices.insert(p.vertices.end(), {xs[i], ys[i], zs[i]});
+      for (std::size_t i = 0; i < xs.size(); ++i) p.vertices.insert(p.vertices.end(), {xs[i], ys[i], zs[i]});
     }
     return p;
   }
@@ -112,7 +114,7 @@ class Sandbox {
     rec.cg = g.cg();
     rec.orientation = g.orientation();
     for (const Vec3& v : world) rec.bounds.grow(v);
-    const std::uint32_t id = store_.add(rec, world);
+    const std::uint32_t id = store_.add(rec, s.prototype.topology, world);
     grid_.insert(id, rec.cg);
     rays_.update();
   }
@@ -127,6 +129,7 @@ class Sandbox {
     Pack p = pack();
     PackGrain pg;
     pg.sieve_diameter = g.spec().prototype.sieve_diameter;
+    pg.first_vertex = p.vertices.size() / 3;
     p.grains.push_back(pg);
     std::vector<Vec3> world;
     g.world_vertices(world);

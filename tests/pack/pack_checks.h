@@ -38,7 +38,7 @@ inline void expect_every_grain_stable(const Pack& pack) {
   std::size_t bad = 0;
   std::string first;
   for (std::size_t g = 0; g < c.grains.size(); ++g) {
-    const GrainContacts& gc = c.grains[g];
+    const ref::GrainContacts& gc = c.grains[g];
     if (gc.on_floor) continue;
     bool on_wall = false;
     for (bool w : gc.on_wall) on_wall |= w;

@@ -41,9 +41,9 @@ TEST(TranslationPack, ChecksCatchAPushedAndALiftedGrain) {
     if (!before.grains[g].on_floor && !before.grains[g].touching_grains.empty()) break;
   ASSERT_LT(g, pack.grains.size());
   Pack pushed = pack, lifted = pack;
-  for (std::uint32_t i = 0; i < pack.vertices_per_grain; ++i) {
-    pushed.vertices[3 * (g * pack.vertices_per_grain + i) + 1] -= 0.01;
-    lifted.vertices[3 * (g * pack.vertices_per_grain + i) + 1] += 0.01;
+  for (std::uint32_t i = 0; i < pack.vertex_count(g); ++i) {
+    pushed.vertex_data(g)[3 * i + 1] -= 0.01;
+    lifted.vertex_data(g)[3 * i + 1] += 0.01;
   }
   EXPECT_FALSE(check_interpenetration(pushed, kDepthRel).ok());
   const ContactCheck after = check_resting(lifted, kTouchRel);

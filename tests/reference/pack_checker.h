@@ -299,6 +299,7 @@ inline double shrink_factor(double rel_depth) { return 1.0 - 2.0 * rel_depth; }
 namespace pack_detail {
 
 struct Grain {
+  const std::vector<std::array<std::uint32_t, 3>>* tris = nullptr;  // its own triangles
   std::vector<Vec3> v;    // vertices, world frame
   std::vector<Box3> tri;  // bounds of each triangle
   Box3 box;
@@ -311,37 +312,47 @@ struct Grain {
 // vertices about the centroid by `scale` (1: unchanged).
 inline std::vector<Grain> load_grains(const Pack& pack, double scale) {
   const std::size_t n = pack.grains.size();
-  const std::size_t nv = pack.vertices_per_grain;
-  if (n > 0 && (nv == 0 || pack.triangles.empty())) {
-    throw std::invalid_argument("pack_checker: grains without vertices or triangles");
+  // The layout is checked here rather than trusted: each grain's vertices follow the previous
+  // grain's, as many as its shape has.
+  std::size_t total = 0;
+  for (std::size_t g = 0; g < n; ++g) {
+    if (pack.grains[g].shape >= pack.shapes.size()) throw std::invalid_argument("pack_checker: shape index out of range");
+    const PackShape& shape = pack.shapes[pack.grains[g].shape];
+    if (shape.vertex_count == 0 || shape.triangles.empty())
+      throw std::invalid_argument("pack_checker: grains without vertices or triangles");
+    if (pack.grains[g].first_vertex != total) throw std::invalid_argument("pack_checker: first_vertex out of order");
+    total += shape.vertex_count;
   }
-  if (pack.vertices.size() != 3 * nv * n) {
-    throw std::invalid_argument("pack_checker: vertices.size() != 3 x vertices_per_grain x grains");
+  if (pack.vertices.size() != 3 * total) {
+    throw std::invalid_argument("pack_checker: vertices.size() != 3 x the grains' vertex counts");
   }
-  for (const auto& t : pack.triangles) {
-    if (t[0] >= nv || t[1] >= nv || t[2] >= nv) {
-      throw std::invalid_argument("pack_checker: triangle index out of range");
+  for (const PackShape& shape : pack.shapes)
+    for (const auto& t : shape.triangles) {
+      if (t[0] >= shape.vertex_count || t[1] >= shape.vertex_count || t[2] >= shape.vertex_count) {
+        throw std::invalid_argument("pack_checker: triangle index out of range");
+      }
     }
-  }
   std::vector<Grain> grains(n);
   for (std::size_t g = 0; g < n; ++g) {
     Grain& gr = grains[g];
+    const std::size_t nv = pack.vertex_count(g);
+    gr.tris = &pack.triangles_of(g);
     gr.v.resize(nv);
     for (std::uint32_t i = 0; i < nv; ++i) {
       const auto p = pack.vertex(g, i);
       gr.v[i] = {p[0], p[1], p[2]};
     }
-    gr.centroid = solid_centroid(gr.v, pack.triangles, gr.volume);
+    gr.centroid = solid_centroid(gr.v, *gr.tris, gr.volume);
     double r2 = 0.0;
     for (const Vec3& p : gr.v) r2 = std::max(r2, kern::norm2(p - gr.centroid));
     gr.diameter = 2.0 * std::sqrt(r2);
     if (scale != 1.0) {
       for (Vec3& p : gr.v) p = gr.centroid + scale * (p - gr.centroid);
     }
-    gr.tri.resize(pack.triangles.size());
-    for (std::size_t t = 0; t < pack.triangles.size(); ++t) {
+    gr.tri.resize(gr.tris->size());
+    for (std::size_t t = 0; t < gr.tris->size(); ++t) {
       Box3 b;
-      for (int k = 0; k < 3; ++k) b.add(gr.v[pack.triangles[t][k]]);
+      for (int k = 0; k < 3; ++k) b.add(gr.v[(*gr.tris)[t][k]]);
       gr.tri[t] = b;
       gr.box.add(b);
     }
@@ -434,7 +445,6 @@ inline PackCheck check_interpenetration(const Pack& pack, double rel_depth) {
     if (!(grains[g].volume > 0.0)) out.bad_meshes.push_back(g);
   }
   const std::vector<Image> imgs = images(pack);
-  const auto& tris = pack.triangles;
 
   std::vector<std::uint32_t> la, lb;
   std::vector<Box3> ba, bb;
@@ -446,8 +456,9 @@ inline PackCheck check_interpenetration(const Pack& pack, double rel_depth) {
     const Box3 region = intersection(a.box, bbox);
     la.clear(), lb.clear(), ba.clear(), bb.clear();
     Box3 near_a, near_b;
-    for (std::uint32_t t = 0; t < tris.size(); ++t) {
+    for (std::uint32_t t = 0; t < a.tri.size(); ++t)
       if (overlap(a.tri[t], region)) la.push_back(t), near_a.add(a.tri[t]);
+    for (std::uint32_t t = 0; t < b.tri.size(); ++t) {
       const Box3 tb = b.tri[t].shifted(off);
       if (overlap(tb, region)) lb.push_back(t), near_b.add(tb);
     }
@@ -467,15 +478,15 @@ inline PackCheck check_interpenetration(const Pack& pack, double rel_depth) {
     sweep_cross(ba, bb, [&](std::uint32_t i, std::uint32_t j) {
       ++out.triangle_pairs_tested;
       crossing =
-          triangles_intersect(triangle_of(a, tris[la[i]], {}), triangle_of(b, tris[lb[j]], off));
+          triangles_intersect(triangle_of(a, (*a.tris)[la[i]], {}), triangle_of(b, (*b.tris)[lb[j]], off));
       return !crossing;
     });
     if (crossing) return true;
     // Surfaces apart: either the grains are apart, or one lies wholly inside the other. A
     // grain's centroid is inside it and, the surfaces being disjoint, as far from the other's
     // surface as from its own, so its winding number is a clean 0 or 1.
-    if (bbox.contains(a.box) && winding_number(a.centroid, b.v, tris, off) > 0.5) return true;
-    if (a.box.contains(bbox) && winding_number(b.centroid + off, a.v, tris, {}) > 0.5) return true;
+    if (bbox.contains(a.box) && winding_number(a.centroid, b.v, *b.tris, off) > 0.5) return true;
+    if (a.box.contains(bbox) && winding_number(b.centroid + off, a.v, *a.tris, {}) > 0.5) return true;
     return false;
   };
 
@@ -546,7 +557,6 @@ inline ContactCheck check_resting(const Pack& pack, double tol_rel, double searc
   ContactCheck out;
   const std::vector<Grain> grains = load_grains(pack, 1.0);
   const std::vector<Image> imgs = images(pack);
-  const auto& tris = pack.triangles;
   const bool periodic = pack.scene.sides == SidesMode::periodic;
   const auto& org = pack.scene.box_origin;
   const auto& size = pack.scene.box_size;
@@ -624,11 +634,11 @@ inline ContactCheck check_resting(const Pack& pack, double tol_rel, double searc
     la.clear(), lb.clear(), cand.clear();
     const Box3 bbox = b.box.shifted(off).grown(reach);
     Box3 near_a, near_b;
-    for (std::uint32_t t = 0; t < tris.size(); ++t) {
+    for (std::uint32_t t = 0; t < a.tri.size(); ++t) {
       if (overlap(a.tri[t], bbox)) la.push_back(t), near_a.add(a.tri[t]);
     }
     near_a = near_a.grown(reach);
-    for (std::uint32_t t = 0; t < tris.size(); ++t) {
+    for (std::uint32_t t = 0; t < b.tri.size(); ++t) {
       const Box3 tb = b.tri[t].shifted(off);
       if (overlap(tb, near_a)) lb.push_back(t), near_b.add(tb);
     }
@@ -660,8 +670,8 @@ inline ContactCheck check_resting(const Pack& pack, double tol_rel, double searc
       const double bound = std::max(bound_for(i, ca), bound_for(j, cb));
       if (k.lower > bound) break;  // sorted: no later pair can be useful either
       if (!contacts && k.lower <= pass1_reach) continue;  // pass 1 measured it already
-      const Triangle s = triangle_of(a, tris[k.ta], {});
-      const Triangle t = triangle_of(b, tris[k.tb], off);
+      const Triangle s = triangle_of(a, (*a.tris)[k.ta], {});
+      const Triangle t = triangle_of(b, (*b.tris)[k.tb], off);
       // Bounds of nearby triangles overlap a lot; a separating plane (either triangle's own)
       // is a much tighter lower bound and culls most pairs before the distance is computed.
       if (plane_separation(s, t) - slack > bound) continue;

@@ -200,9 +200,9 @@ s3d::Pack make_pack(const Mesh& topology, const std::vector<std::vector<Vec3>>& 
   p.scene.box_origin = origin;
   p.scene.box_size = size;
   p.scene.sides = sides;
-  p.vertices_per_grain = static_cast<std::uint32_t>(topology.v.size());
-  p.triangles = topology.t;
+  p.shapes = {{static_cast<std::uint32_t>(topology.v.size()), topology.t}};
   p.grains.resize(grains.size());
+  p.index_vertices();
   for (const auto& g : grains) {
     for (const Vec3& v : g) {
       p.vertices.push_back(v.x);
@@ -1013,7 +1013,7 @@ TEST(PackCheckerCost, SyntheticPacksOf2000Grains) {
   cases.push_back({"fcc squeezed 1.9", fcc_pack(1.9, SidesMode::wall, 44), false, false});
   ASSERT_EQ(cases[0].pack.grains.size(), 2028u);
   ASSERT_EQ(cases[2].pack.grains.size(), 2048u);
-  ASSERT_EQ(cases[0].pack.triangles.size(), 80u);
+  ASSERT_EQ(cases[0].pack.triangles_of(0).size(), 80u);
 
   std::printf("[ cost     ] %-18s %8s %10s %12s %9s | %8s %10s\n", "pack", "interp s", "grain prs",
               "tri tests", "offending", "rest s", "untouched");

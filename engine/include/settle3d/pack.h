@@ -2,6 +2,7 @@
 // the analysis and the exports see it. Self-contained: no engine internals.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <string>
@@ -26,6 +27,17 @@ struct PackGrain {
   std::array<double, 3> cg{};   // solid centre of gravity, mm
   std::array<double, 4> orientation{1.0, 0.0, 0.0, 0.0};  // unit quaternion w, x, y, z
   std::uint32_t steps = 0;      // pathway steps (translations + rotations)
+  std::uint32_t shape = 0;      // index into Pack::shapes: its vertex count and triangles
+  std::uint64_t first_vertex = 0;  // its first vertex in Pack::vertices / 3 (derived, see index_vertices)
+};
+
+// The topology of a group of grains: how many vertices each has and their triangles (local
+// vertex indices, counter-clockwise seen from outside). Grains of one refinement level share
+// one; every shape read from a file has its own.
+struct PackShape {
+  std::uint32_t vertex_count = 0;
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  bool operator==(const PackShape&) const = default;
 };
 
 // What happened during the run, for the report.
@@ -55,15 +67,44 @@ struct RunStats {
 
 struct Pack {
   Scene scene;
-  std::uint32_t vertices_per_grain = 0;
-  std::vector<std::array<std::uint32_t, 3>> triangles;  // shared by all grains, local indices
-  std::vector<PackGrain> grains;                        // in settling order: id = index
-  std::vector<double> vertices;  // x, y, z of grain 0's vertices, then grain 1's, ...
+  std::vector<PackShape> shapes;  // topologies; each grain names one
+  std::vector<PackGrain> grains;  // in settling order: id = index
+  std::vector<double> vertices;   // x, y, z of grain 0's vertices, then grain 1's, ...
   RunStats stats;
 
+  const PackShape& shape_of(std::size_t grain) const { return shapes[grains[grain].shape]; }
+  std::uint32_t vertex_count(std::size_t grain) const { return shape_of(grain).vertex_count; }
+  const std::vector<std::array<std::uint32_t, 3>>& triangles_of(std::size_t grain) const {
+    return shape_of(grain).triangles;
+  }
+  // Grain's vertices as x, y, z triples (vertex_count(grain) of them).
+  const double* vertex_data(std::size_t grain) const { return vertices.data() + 3 * grains[grain].first_vertex; }
+  double* vertex_data(std::size_t grain) { return vertices.data() + 3 * grains[grain].first_vertex; }
   std::array<double, 3> vertex(std::size_t grain, std::uint32_t local) const {
-    const std::size_t i = 3 * (grain * vertices_per_grain + local);
-    return {vertices[i], vertices[i + 1], vertices[i + 2]};
+    const double* v = vertex_data(grain) + 3 * std::size_t{local};
+    return {v[0], v[1], v[2]};
+  }
+  // Sets every grain's first_vertex from the shapes, in grain order; returns the vertex count the
+  // grains need (vertices.size() / 3 once filled). Call after filling grains.
+  std::uint64_t index_vertices() {
+    std::uint64_t next = 0;
+    for (PackGrain& g : grains) {
+      g.first_vertex = next;
+      next += shapes.at(g.shape).vertex_count;
+    }
+    return next;
+  }
+  // Total triangles over all grains.
+  std::uint64_t triangle_count() const {
+    std::uint64_t n = 0;
+    for (const PackGrain& g : grains) n += shapes[g.shape].triangles.size();
+    return n;
+  }
+  // Largest vertex count of a shape (for scratch buffers).
+  std::uint32_t max_vertex_count() const {
+    std::uint32_t n = 0;
+    for (const PackShape& s : shapes) n = std::max(n, s.vertex_count);
+    return n;
   }
 };
 

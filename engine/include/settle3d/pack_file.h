@@ -12,11 +12,14 @@
 
 namespace s3d {
 
-// 2: adds the run's layer and the foundation scenes (run --on); version 1 files are still read.
-inline constexpr std::uint32_t kPackFileVersion = 2;
+// 2: adds the run's layer and the foundation scenes (run --on); 3: a table of grain topologies
+// and each grain's index into it (grains of different refinement or shape). Versions 1 and 2
+// are still read.
+inline constexpr std::uint32_t kPackFileVersion = 3;
 
 // Writes atomically (temporary file + rename). An older `version` only for packs it can hold
-// (format 1: one layer, no foundation), for readers of that format and for the tests.
+// (format 1: one layer, no foundation; formats 1 and 2: one topology), for readers of that
+// format and for the tests.
 void write_pack_file(const Pack& pack, const std::filesystem::path& path, std::uint32_t version = kPackFileVersion);
 
 // Throws InputError naming the file and what is wrong: missing, not a settle3d pack, written by
@@ -25,7 +28,8 @@ void write_pack_file(const Pack& pack, const std::filesystem::path& path, std::u
 Pack read_pack_file(const std::filesystem::path& path);
 
 // A fingerprint of the pack's contents: FNV-1a 64 over the bytes pack.s3d stores for the topology,
-// the grains' records and their vertices (not the run's counters, timings or scene text). Two
+// the grains' records and their vertices (not the run's counters, timings or scene text); a pack
+// of one topology is hashed in the format 2 layout, so its hash does not depend on the format. Two
 // runs built the same pack exactly when their hashes agree; report.json and the benchmarks print
 // it as 16 hex digits.
 std::uint64_t pack_hash(const Pack& pack);

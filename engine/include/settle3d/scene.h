@@ -31,6 +31,7 @@ struct GrainKind {
   std::string key;   // where the scene file defines it, for messages: "grain[0]" or "layer[1].grain[0]"
   double density = 2.65;  // g/cm3
   Morphology morphology;
+  int refinement = -1;  // its icosphere level; -1: the scene's (run.refinement)
   std::vector<SizeFraction> fractions;
   int source_line = 0;
 };
@@ -88,6 +89,11 @@ struct Scene {
   std::uint32_t first_own_layer = 0;
 };
 
+// A kind's refinement level: its own, or the scene's.
+inline int kind_refinement(const Scene& scene, const GrainKind& kind) {
+  return kind.refinement >= 0 ? kind.refinement : scene.refinement;
+}
+
 // The scene's layers; for a Scene built in code without any, the one layer that holds every kind,
 // fills the box and has the [run] processes (what parse_scene makes of a scene without layers).
 std::vector<Layer> layers_of(const Scene& scene);
@@ -109,7 +115,7 @@ Scene parse_scene(const std::string& text, const std::string& source_name);
 // `above` deposited onto a pack of `below` (which may itself stand on a foundation): below's
 // layers and kinds first, then above's; processes, seed and grain cap are above's. Throws
 // InputError("<pack_name>: ...") when the box footprint, origin or boundaries differ, the box
-// would be lower, or the refinement differs (all grains of a run share one topology).
+// would be lower. Below's kinds keep their refinement (a kind without one gets below's).
 Scene stack_scenes(const Scene& below, const Scene& above, const std::string& pack_name);
 
 // The stacked scene of a foundation list as pack.s3d stores it (parse and stack, bottom first).
