@@ -29,8 +29,10 @@ settle3d_library(core
 settle3d_library(grains
   SOURCES grains/din4022.cpp grains/grain_library.cpp grains/grain_stream.cpp grains/icosphere.cpp
           grains/morphology.cpp grains/scene_loader.cpp grains/scene_stack.cpp
+          grains/shape_file.cpp grains/shape_checks.cpp grains/convex_hull.cpp grains/parametric_shapes.cpp
+          grains/kind_shapes.cpp
   DEPENDS settle3d_core Eigen3::Eigen
-  PRIVATE_DEPENDS tomlplusplus::tomlplusplus)
+  PRIVATE_DEPENDS tomlplusplus::tomlplusplus Qhull::qhull_r)
 settle3d_library(pack
   SOURCES pack/pack_file.cpp
   DEPENDS settle3d_core)

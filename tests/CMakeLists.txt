@@ -32,6 +32,7 @@ settle3d_test(engine_tests
   engine/grain_shape_test.cpp
   engine/layers_test.cpp
   engine/diagenesis_test.cpp
+  engine/shape_files_test.cpp
 )
 target_compile_definitions(engine_tests PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 
@@ -39,6 +40,7 @@ target_compile_definitions(engine_tests PRIVATE SETTLE3D_SCENES="${PROJECT_SOURC
 set(SETTLE3D_TEST_LIBS "")
 settle3d_test(cli_tests
   cli/bad_input_test.cpp
+  cli/bad_shape_test.cpp
   cli/determinism_test.cpp
   cli/pack_commands_test.cpp
   cli/resume_test.cpp

@@ -69,6 +69,18 @@ int cmd_run(const RunArgs& args) {
   if (!args.out_dir.empty() && !args.resume_dir.empty() && fs::path(args.out_dir) != fs::path(args.resume_dir))
     throw s3d::InputError("run: --resume writes into the folder it resumes; -o names another one");
   const fs::path out(args.resume_dir.empty() ? args.out_dir : args.resume_dir);
+  // Shapes from files settle as their convex hulls (docs/grains.md): say what that adds.
+  for (const s3d::GrainKind& kind : scene.grains) {
+    const s3d::ShapeSummary& sum = kind.shape_summary;
+    if (kind.shape.source != s3d::ShapeSource::file || args.quiet) continue;
+    std::fprintf(stderr, "%s: %u shape(s) from %s, %llu-%llu triangles; the convex hull adds up to %.2f %% volume",
+                 kind.key.c_str(), sum.shapes, kind.shape.file.string().c_str(),
+                 static_cast<unsigned long long>(sum.min_triangles), static_cast<unsigned long long>(sum.max_triangles),
+                 sum.hull_volume_added_percent);
+    if (kind.shape.max_triangles > 0)
+      std::fprintf(stderr, ", decimation removes up to %.2f %%", sum.decimation_volume_lost_percent);
+    std::fprintf(stderr, "\n");
+  }
 
   s3d::RunOptions options;
   if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);

@@ -3,28 +3,45 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kind_shapes.h"
+
 namespace s3d {
 
+namespace {
+
+bool same_topology(const Topology& a, const Topology& b) {
+  if (a.vertex_count != b.vertex_count || a.triangles.size() != b.triangles.size()) return false;
+  for (std::size_t i = 0; i < a.triangles.size(); ++i)
+    if (!std::equal(a.triangles[i].v, a.triangles[i].v + 3, b.triangles[i].v)) return false;
+  return true;
+}
+
+}  // namespace
+
 GrainLibrary::GrainLibrary(const Scene& scene) {
-  // One icosphere per level in use; kinds of one level share its topology.
-  std::vector<Icosphere> spheres(kMaxRefinement + 1);
-  std::vector<int> topology_of_level(kMaxRefinement + 1, -1);
   smallest_sieve = std::numeric_limits<double>::infinity();
   layer_classes.resize(layers_of(scene).size());
   for (std::uint32_t k = 0; k < scene.grains.size(); ++k) {
     const GrainKind& kind = scene.grains[k];
-    const int level = kind_refinement(scene, kind);
-    if (topology_of_level.at(level) < 0) {
-      spheres[level] = make_icosphere(level);
-      topology_of_level[level] = static_cast<int>(topologies.size());
-      topologies.push_back(spheres[level].topology);
+    Range& own_shapes = kind_shapes.emplace_back();
+    own_shapes.first = static_cast<std::uint32_t>(shapes.size());
+    // Kinds whose shapes have the same mesh (one refinement level, say) share its topology.
+    double unit_volume = 0.0, largest_unit = 0.0;
+    for (KindShape& ks : make_kind_shapes(scene, k)) {
+      std::size_t t = 0;
+      while (t < topologies.size() && !same_topology(topologies[t], ks.topology)) ++t;
+      if (t == topologies.size()) topologies.push_back(std::move(ks.topology));
+      ks.shape.topology = static_cast<std::uint32_t>(t);
+      shapes.push_back(std::move(ks.shape));
+      const ShapeTemplate& shape = shapes.back();
+      // Volume of the unit template (sieve diameter = intermediate extent) for expected masses,
+      // averaged over the kind's shapes (each is drawn equally often).
+      const MeshProperties unit = compute_properties(shape.vertices, topologies[shape.topology]);
+      unit_volume += unit.volume / std::pow(shape.intermediate_extent, 3);
+      largest_unit = std::max(largest_unit, shape.max_diameter / shape.intermediate_extent);
+      ++own_shapes.count;
     }
-    shapes.push_back(make_shape_template(spheres[level], kind.morphology));
-    shapes.back().topology = static_cast<std::uint32_t>(topology_of_level[level]);
-    const ShapeTemplate& shape = shapes.back();
-    // Volume of the unit template (sieve diameter = intermediate extent) for expected masses.
-    const MeshProperties unit = compute_properties(shape.vertices, topologies[shape.topology]);
-    const double unit_volume = unit.volume / std::pow(shape.intermediate_extent, 3);
+    unit_volume /= own_shapes.count;
     for (std::uint32_t f = 0; f < kind.fractions.size(); ++f) {
       const SizeFraction& fr = kind.fractions[f];
       GrainClass c;
@@ -42,8 +59,7 @@ GrainLibrary::GrainLibrary(const Scene& scene) {
       if (range.count == 0) range.first = static_cast<std::uint32_t>(classes.size());
       ++range.count;
       classes.push_back(c);
-      const double scale = b / shape.intermediate_extent * (1.0 + kind.morphology.roughness);
-      largest_diameter = std::max(largest_diameter, scale * shape.max_diameter);
+      largest_diameter = std::max(largest_diameter, b * largest_unit * (1.0 + kind.morphology.roughness));
       smallest_sieve = std::min(smallest_sieve, a);
     }
   }

@@ -23,12 +23,13 @@ struct GrainClass {
 
 struct GrainLibrary {
   std::vector<Topology> topologies;   // in order of first use by the kinds; shapes name one
-  std::vector<ShapeTemplate> shapes;  // per kind
+  std::vector<ShapeTemplate> shapes;  // every kind's templates, kind after kind (kind_shapes)
   std::vector<GrainClass> classes;  // layer after layer (kinds are)
   struct Range {
     std::uint32_t first = 0, count = 0;
   };
   std::vector<Range> layer_classes;  // per layer: its classes
+  std::vector<Range> kind_shapes;    // per kind: its templates in shapes (a grain draws one)
   double largest_diameter = 0.0;         // mm
   double smallest_sieve = 0.0;           // mm
 

@@ -1,5 +1,6 @@
 #include "grain_stream.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -50,12 +51,19 @@ GrainSpec GrainStream::next() {
   spec.fraction = gc.fraction;
   const GrainKind& kind = scene_.grains[gc.kind];
 
-  // Fixed draw order within the grain's own stream: size, orientation, position, roughness.
+  // Fixed draw order within the grain's own stream: size, orientation, position, shape (only
+  // for kinds with several), roughness.
   Rng rng(scene_.seed, spec.index);
   const double diameter = rng.uniform(gc.min_mm, gc.max_mm);
   const double u1 = rng.uniform01(), u2 = rng.uniform01(), u3 = rng.uniform01();
   const double ux = rng.uniform01(), uz = rng.uniform01();
-  const ShapeTemplate& shape = library_.shapes[gc.kind];
+  // A kind with several shapes (a file of shapes, sand grain variants) draws one; a kind with
+  // one draws nothing, so the streams of such kinds are what they were before shapes existed.
+  const GrainLibrary::Range variants = library_.kind_shapes[gc.kind];
+  std::uint32_t variant = 0;
+  if (variants.count > 1)
+    variant = std::min(variants.count - 1, static_cast<std::uint32_t>(rng.uniform01() * variants.count));
+  const ShapeTemplate& shape = library_.shapes[variants.first + variant];
   spec.prototype = make_prototype(shape, library_.topologies[shape.topology], kind.morphology,
                                   diameter, rng);
   spec.orientation = uniform_rotation(u1, u2, u3);

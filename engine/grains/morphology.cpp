@@ -43,6 +43,11 @@ ShapeTemplate make_shape_template(const Icosphere& sphere, const Morphology& mor
     p.z = std::clamp(p.z, -c[2] * r[2], c[2] * r[2]);
     shape.vertices.push_back(p);
   }
+  finish_shape_template(shape, sphere.topology.triangles);
+  return shape;
+}
+
+void finish_shape_template(ShapeTemplate& shape, const std::vector<Triangle>& triangles) {
   Aabb box;
   for (const Vec3& p : shape.vertices) box.grow(p);
   std::array<double, 3> extent{box.hi.x - box.lo.x, box.hi.y - box.lo.y, box.hi.z - box.lo.z};
@@ -51,7 +56,7 @@ ShapeTemplate make_shape_template(const Icosphere& sphere, const Morphology& mor
   shape.max_diameter = max_vertex_distance(shape.vertices);
 
   double ratio = std::numeric_limits<double>::infinity();
-  for (const Triangle& t : sphere.topology.triangles) {
+  for (const Triangle& t : triangles) {
     const Vec3 a = shape.vertices[t.v[0]], b = shape.vertices[t.v[1]], d = shape.vertices[t.v[2]];
     const double twice_area = kern::norm(kern::cross(b - a, d - a));
     const double longest = std::max({kern::norm(b - a), kern::norm(d - b), kern::norm(a - d)});
@@ -59,7 +64,6 @@ ShapeTemplate make_shape_template(const Icosphere& sphere, const Morphology& mor
     if (longest > 0.0 && radius > 0.0) ratio = std::min(ratio, twice_area / longest / radius);
   }
   shape.max_roughness = 0.25 * ratio;
-  return shape;
 }
 
 GrainPrototype make_prototype(const ShapeTemplate& shape, const Topology& topology,

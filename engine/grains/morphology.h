@@ -48,6 +48,10 @@ struct ShapeTemplate {
 
 ShapeTemplate make_shape_template(const Icosphere& sphere, const Morphology& morphology);
 
+// Fills the template's extents, diameter and roughness bound from its vertices (centred on the
+// origin, principal extents along x, y, z) and its triangles.
+void finish_shape_template(ShapeTemplate& shape, const std::vector<Triangle>& triangles);
+
 // Scales the template to the sieve diameter and applies roughness drawn from rng (no draws when
 // roughness is 0).
 GrainPrototype make_prototype(const ShapeTemplate& shape, const Topology& topology,

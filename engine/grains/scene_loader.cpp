@@ -1,5 +1,6 @@
 // Scene files: TOML in, a validated Scene out. Every problem is reported before any work starts,
 // as "FILE:LINE: key: what is wrong" (README.md, "Scene files", lists the keys).
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -7,6 +8,8 @@
 #include <toml++/toml.h>
 
 #include "icosphere.h"
+#include "kind_shapes.h"
+#include "shape_mesh.h"
 #include "morphology.h"
 #include "settle3d/errors.h"
 #include "settle3d/scene.h"
@@ -31,7 +34,10 @@ const char* type_name(const toml::node& n) {
 
 class SceneReader {
  public:
-  explicit SceneReader(std::string source) : source_(std::move(source)) {}
+  explicit SceneReader(std::string source, ShapeFiles files = ShapeFiles::read)
+      : source_(std::move(source)), files_(files) {}
+  const std::string& source() const { return source_; }
+  bool reads_shape_files() const { return files_ == ShapeFiles::read; }
 
   [[noreturn]] void fail(int line, const std::string& key, const std::string& what) const {
     std::ostringstream msg;
@@ -97,6 +103,7 @@ class SceneReader {
 
  private:
   std::string source_;
+  ShapeFiles files_;
 };
 
 void read_box(const SceneReader& r, const toml::table& root, Scene& scene) {
@@ -200,11 +207,89 @@ void read_boundaries(const SceneReader& r, const toml::table& root, Scene& scene
   }
 }
 
+// grain.shape and the keys of its family (README.md, "Grain shapes"). A key that belongs to
+// another family is refused rather than ignored, so a typo in the family is noticed.
+void read_shape(const SceneReader& r, const toml::table& g, const std::string& prefix, GrainKind& kind) {
+  ShapeSpec& shape = kind.shape;
+  const toml::node* node = g.get("shape");
+  std::string name = "icosphere";
+  if (node) {
+    name = r.string(*node, prefix + "shape");
+    shape.source_line = static_cast<int>(node->source().begin.line);
+  }
+  static const std::vector<std::pair<std::string, ShapeSource>> families = {
+      {"icosphere", ShapeSource::icosphere},
+      {"ellipsoid", ShapeSource::ellipsoid},
+      {"superellipsoid", ShapeSource::superellipsoid},
+      {"sand_grain", ShapeSource::sand_grain}};
+  const auto family = std::find_if(families.begin(), families.end(), [&](const auto& f) { return f.first == name; });
+  if (family != families.end()) {
+    shape.source = family->second;
+  } else {
+    const std::filesystem::path path(name);
+    // Relative to the scene file, as a user who keeps the scene beside its shapes expects.
+    shape.file = path.is_absolute() ? path : std::filesystem::path(r.source()).parent_path() / path;
+    // A bare word that names no file is taken for a misspelt family (a saved pack's scene is not
+    // checked against the disk: its files may be gone).
+    const std::string ext = path.extension().string();
+    const bool looks_like_file = ext == ".obj" || ext == ".OBJ" || ext == ".stl" || ext == ".STL" ||
+                                 name.find('/') != std::string::npos || name.find('\\') != std::string::npos;
+    std::error_code ec;
+    if (!looks_like_file && r.reads_shape_files() && !std::filesystem::exists(shape.file, ec))
+      r.fail(*node, prefix + "shape",
+             "unknown shape \"" + name + "\" (known: icosphere, ellipsoid, superellipsoid, sand_grain, or a path to an "
+             ".obj or .stl file or a folder of them)");
+    shape.source = ShapeSource::file;
+  }
+  auto only_for = [&](const char* key, bool allowed, const char* families_text) -> const toml::node* {
+    const toml::node* n = g.get(key);
+    if (n && !allowed) r.fail(*n, prefix + key, std::string("applies to shape = ") + families_text + " only");
+    return n;
+  };
+  using S = ShapeSource;
+  if (const toml::node* n = only_for("blockiness", shape.source == S::superellipsoid, "\"superellipsoid\"")) {
+    shape.blockiness = r.number(*n, prefix + "blockiness");
+    if (!(shape.blockiness >= 1.0 && shape.blockiness <= 100.0))
+      r.fail(*n, prefix + "blockiness", "must be from 1 (octahedron) over 2 (ellipsoid) to 100 (near a box)");
+  }
+  if (const toml::node* n = only_for("sphericity", shape.source == S::sand_grain, "\"sand_grain\"")) {
+    shape.sphericity = r.number(*n, prefix + "sphericity");
+    if (!(shape.sphericity > 0.0 && shape.sphericity <= 1.0))
+      r.fail(*n, prefix + "sphericity", "must be in (0, 1] (1: equant)");
+  }
+  if (const toml::node* n = only_for("roundness", shape.source == S::sand_grain, "\"sand_grain\"")) {
+    shape.roundness = r.number(*n, prefix + "roundness");
+    if (!(shape.roundness >= 0.0 && shape.roundness <= 1.0))
+      r.fail(*n, prefix + "roundness", "must be in [0, 1] (0: angular, 1: smooth)");
+  }
+  if (const toml::node* n = only_for("variants", shape.source == S::sand_grain, "\"sand_grain\"")) {
+    const auto v = r.integer(*n, prefix + "variants");
+    if (v < 1 || v > 1000) r.fail(*n, prefix + "variants", "must be from 1 to 1000");
+    shape.variants = static_cast<std::uint32_t>(v);
+  }
+  if (const toml::node* n = only_for("shape_seed", shape.source == S::sand_grain, "\"sand_grain\"")) {
+    const auto v = r.integer(*n, prefix + "shape_seed");
+    if (v < 0) r.fail(*n, prefix + "shape_seed", "must be 0 or positive");
+    shape.shape_seed = static_cast<std::uint64_t>(v);
+  }
+  if (const toml::node* n = only_for("max_triangles", shape.source == S::file, "a file")) {
+    const auto v = r.integer(*n, prefix + "max_triangles");
+    if (v < 4 || v > static_cast<std::int64_t>(kMaxShapeTriangles))
+      r.fail(*n, prefix + "max_triangles", "must be from 4 to " + std::to_string(kMaxShapeTriangles));
+    shape.max_triangles = static_cast<std::uint64_t>(v);
+  }
+  only_for("clamp", shape.source == S::icosphere, "\"icosphere\" (the morphed icosphere)");
+  only_for("axis_ratios", shape.source != S::file && shape.source != S::sand_grain,
+           "\"icosphere\", \"ellipsoid\" or \"superellipsoid\" (a file or a sand grain has its own proportions)");
+  only_for("refinement", shape.source != S::file, "built-in shapes (a file's shapes have their own meshes)");
+}
+
 GrainKind read_grain(const SceneReader& r, const toml::table& g, const std::string& prefix) {
   GrainKind kind;
   kind.source_line = static_cast<int>(g.source().begin.line);
   r.check_keys(g, prefix,
-               {"type", "density", "mass_percent", "fractions", "axis_ratios", "clamp", "roughness", "refinement"});
+               {"type", "density", "mass_percent", "fractions", "axis_ratios", "clamp", "roughness", "refinement",
+                "shape", "blockiness", "sphericity", "roundness", "variants", "shape_seed", "max_triangles"});
   const toml::node* type = g.get("type");
   if (!type) r.fail(g, prefix + "type", "missing: quartz, feldspar or mica");
   kind.type = r.string(*type, prefix + "type");
@@ -244,6 +329,8 @@ GrainKind read_grain(const SceneReader& r, const toml::table& g, const std::stri
     if (!(kind.morphology.roughness >= 0.0))
       r.fail(*n, prefix + "roughness", "must be 0 or positive (fraction of the grain radius)");
   }
+
+  read_shape(r, g, prefix, kind);
 
   const toml::node* mass = g.get("mass_percent");
   const toml::node* custom = g.get("fractions");
@@ -364,41 +451,54 @@ void read_layer(const SceneReader& r, const toml::table& t, std::size_t index, b
 }
 
 // Checks that need the grains' shapes: roughness within what the mesh can take, and no grain
-// larger than the box.
-void check_shapes(const SceneReader& r, Scene& scene) {
-  std::vector<Icosphere> spheres(kMaxRefinement + 1);
+// larger than the box; shape files are read and checked here (each failure located in the file),
+// unless the scene is a saved pack's (ShapeFiles::skip), whose grains are already made.
+void check_shapes(const SceneReader& r, Scene& scene, ShapeFiles files) {
   const double box_min = std::min({scene.box_size[0], scene.box_size[1], scene.box_size[2]});
-  for (std::size_t i = 0; i < scene.grains.size(); ++i) {
-    const GrainKind& kind = scene.grains[i];
+  for (std::uint32_t i = 0; i < scene.grains.size(); ++i) {
+    GrainKind& kind = scene.grains[i];
+    if (kind.shape.source == ShapeSource::file && files == ShapeFiles::skip) continue;
     const std::string prefix = kind.key + ".";
-    const int level = kind_refinement(scene, kind);
-    if (spheres[level].vertices.empty()) spheres[level] = make_icosphere(level);
-    const ShapeTemplate shape = make_shape_template(spheres[level], kind.morphology);
-    if (kind.morphology.roughness > shape.max_roughness) {
-      std::ostringstream what;
-      what << "roughness " << kind.morphology.roughness << " would fold faces of this shape at refinement "
-           << level << "; at most " << shape.max_roughness;
-      r.fail(kind.source_line, prefix + "roughness", what.str());
+    std::vector<KindShape> shapes;
+    try {
+      shapes = make_kind_shapes(scene, i);
+    } catch (const InputError& e) {
+      // make_kind_shapes names the scene and the key; add the line.
+      const std::string what = e.what();
+      const std::string lead = scene.source.string() + ": " + prefix + "shape: ";
+      r.fail(kind.shape.source_line > 0 ? kind.shape.source_line : kind.source_line, prefix + "shape",
+             what.rfind(lead, 0) == 0 ? what.substr(lead.size()) : what);
     }
-    // Largest grain: the top of its largest fraction, scaled like make_prototype does, plus the
-    // roughness that may push nodes outwards.
-    double largest = 0.0;
-    for (const SizeFraction& f : kind.fractions) largest = std::max(largest, f.max_mm);
-    const double diameter =
-        largest / shape.intermediate_extent * shape.max_diameter * (1.0 + kind.morphology.roughness);
-    if (diameter > box_min) {
-      std::ostringstream what;
-      what << "its largest grain (" << largest << " mm sieve size, " << diameter
-           << " mm across) does not fit into the box (smallest side " << box_min << " mm)";
-      r.fail(kind.source_line, prefix + "mass_percent", what.str());
+    kind.shape_summary = summarize(shapes);
+    for (const KindShape& k : shapes) {
+      const ShapeTemplate& shape = k.shape;
+      if (kind.morphology.roughness > shape.max_roughness) {
+        std::ostringstream what;
+        what << "roughness " << kind.morphology.roughness << " would fold faces of this shape";
+        if (kind.shape.source != ShapeSource::file) what << " at refinement " << kind_refinement(scene, kind);
+        what << "; at most " << shape.max_roughness;
+        r.fail(kind.source_line, prefix + "roughness", what.str());
+      }
+      // Largest grain: the top of its largest fraction, scaled like make_prototype does, plus the
+      // roughness that may push nodes outwards.
+      double largest = 0.0;
+      for (const SizeFraction& f : kind.fractions) largest = std::max(largest, f.max_mm);
+      const double diameter =
+          largest / shape.intermediate_extent * shape.max_diameter * (1.0 + kind.morphology.roughness);
+      if (diameter > box_min) {
+        std::ostringstream what;
+        what << "its largest grain (" << largest << " mm sieve size, " << diameter
+             << " mm across) does not fit into the box (smallest side " << box_min << " mm)";
+        r.fail(kind.source_line, prefix + "mass_percent", what.str());
+      }
     }
   }
 }
 
 }  // namespace
 
-Scene parse_scene(const std::string& text, const std::string& source_name) {
-  SceneReader r(source_name);
+Scene parse_scene(const std::string& text, const std::string& source_name, ShapeFiles files) {
+  SceneReader r(source_name, files);
   toml::table root;
   try {
     root = toml::parse(text, source_name);
@@ -432,7 +532,7 @@ Scene parse_scene(const std::string& text, const std::string& source_name) {
     read_grains(r, *grains, "grain", scene);
     scene.layers = layers_of(scene);
   }
-  check_shapes(r, scene);
+  check_shapes(r, scene, files);
   return scene;
 }
 

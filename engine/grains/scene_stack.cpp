@@ -45,11 +45,11 @@ Scene stack_scenes(const Scene& below, const Scene& above, const std::string& pa
   return s;
 }
 
-Scene scene_from_sources(const std::vector<SceneSource>& sources, const std::string& pack_name) {
+Scene scene_from_sources(const std::vector<SceneSource>& sources, const std::string& pack_name, ShapeFiles files) {
   if (sources.empty()) throw InputError(pack_name + ": no foundation scenes");
   Scene stacked;
   for (std::size_t i = 0; i < sources.size(); ++i) {
-    Scene s = parse_scene(sources[i].text, sources[i].source.string());
+    Scene s = parse_scene(sources[i].text, sources[i].source.string(), files);
     s.seed = sources[i].seed;
     s.max_grains = sources[i].max_grains;
     stacked = i == 0 ? s : stack_scenes(stacked, s, pack_name);

@@ -41,6 +41,33 @@ void report_members(JsonWriter& j, const Pack& pack, const PackAnalysis& a) {
   for (double v : scene.box_origin) j.value(v);
   j.end_array();
   j.key("refinement").value(scene.refinement);
+  // Each type's shape: its refinement (built-in shapes), or what its shape file held and what the
+  // convex hull and decimation did to it (when the files were read: a run, not a saved pack).
+  j.key("grain_types").begin_array();
+  for (const GrainKind& kind : scene.grains) {
+    static const char* const kSources[] = {"icosphere", "ellipsoid", "superellipsoid", "sand_grain", "file"};
+    j.begin_object();
+    j.key("key").value(kind.key);
+    j.key("type").value(kind.type);
+    j.key("shape").value(kSources[static_cast<int>(kind.shape.source)]);
+    if (kind.shape.source == ShapeSource::file) {
+      j.key("file").value(kind.shape.file.string());
+    } else {
+      j.key("refinement").value(kind_refinement(scene, kind));
+    }
+    const ShapeSummary& sum = kind.shape_summary;
+    if (sum.shapes > 0) {
+      j.key("shapes").value(ull(sum.shapes));
+      j.key("triangles_min").value(ull(sum.min_triangles));
+      j.key("triangles_max").value(ull(sum.max_triangles));
+      if (kind.shape.source == ShapeSource::file) {
+        j.key("hull_volume_added_percent_max").value(sum.hull_volume_added_percent);
+        j.key("decimation_volume_lost_percent_max").value(sum.decimation_volume_lost_percent);
+      }
+    }
+    j.end_object();
+  }
+  j.end_array();
   bool rotation = false, sliding = false;  // what any layer uses
   const std::vector<Layer> layers = layers_of(scene);
   for (const Layer& l : layers) {

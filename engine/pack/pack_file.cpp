@@ -214,7 +214,7 @@ Pack read_pack_file(const std::filesystem::path& path) {
   const std::string text = r.str();
   const std::string source = r.str();
   try {
-    pack.scene = parse_scene(text, source);
+    pack.scene = parse_scene(text, source, ShapeFiles::skip);
   } catch (const InputError& e) {
     r.fail(std::string("the scene it holds does not load: ") + e.what());
   }
@@ -240,7 +240,7 @@ Pack read_pack_file(const std::filesystem::path& path) {
     }
     if (!foundation.empty()) {
       try {
-        pack.scene = stack_scenes(scene_from_sources(foundation, name), pack.scene, name);
+        pack.scene = stack_scenes(scene_from_sources(foundation, name, ShapeFiles::skip), pack.scene, name);
       } catch (const InputError& e) {
         r.fail(std::string("the scenes it holds do not stack: ") + e.what());
       }

@@ -58,6 +58,29 @@ def pack_fixture(args):
     return pack, grains
 
 
+def mixed_fixture(args):
+    """A pack of grains with different meshes (scenes/mixed_shapes_tr.toml: level-3 quartz,
+    level-1 mica, feldspar from OBJ files), 60 grains, its grains.csv and each grain's triangle
+    count (from the OBJ export's `o` blocks, read as text)."""
+    work = os.path.join(args.work, "mixed")
+    pack = os.path.join(work, "out", "pack.s3d")
+    if not os.path.exists(pack):
+        run([args.settle3d, "run", os.path.join(args.scenes, "mixed_shapes_tr.toml"), "-o",
+             os.path.join(work, "out"), "--max-grains", "60", "--quiet", "--threads", "2"])
+        run([args.settle3d, "analyze", pack, "-o", os.path.join(work, "an"), "--quiet"])
+        run([args.settle3d, "export", pack, "--format", "obj", "-o", os.path.join(work, "pack.obj")])
+    with open(os.path.join(work, "an", "grains.csv")) as f:
+        grains = list(csv.DictReader(f))
+    faces = []
+    with open(os.path.join(work, "pack.obj")) as f:
+        for line in f:
+            if line.startswith("o "):
+                faces.append(0)
+            elif line.startswith("f "):
+                faces[-1] += 1
+    return pack, grains, faces
+
+
 def export(args, pack, fmt, out, *extra):
     return run([args.settle3d, "export", pack, "--format", fmt, "-o", os.path.join(args.work, out), *extra])
 
@@ -123,6 +146,23 @@ def consumer_vtk(args):
     check(np.allclose(vtk_to_numpy(cd.GetArray("max_diameter_mm"))[::cells // n],
                       [float(g["max_diameter_mm"]) for g in grains], rtol=1e-15),
           "vtp: max_diameter_mm = grains.csv max_diameter_mm")
+
+    # .vtp of grains with different meshes: each grain's cells (by grain_id) enclose its volume.
+    mpack, mgrains, mfaces = mixed_fixture(args)
+    export(args, mpack, "vtp", "mixed.vtp")
+    r = vtk.vtkXMLPolyDataReader()
+    r.SetFileName(os.path.join(args.work, "mixed.vtp"))
+    r.Update()
+    mpoly = r.GetOutput()
+    mgid = vtk_to_numpy(mpoly.GetCellData().GetArray("grain_id")).astype(int)
+    mconn = vtk_to_numpy(mpoly.GetPolys().GetConnectivityArray()).reshape(-1, 3)
+    mpoints = vtk_to_numpy(mpoly.GetPoints().GetData()).astype(float)
+    counts = np.bincount(mgid, minlength=len(mgrains))
+    check(len(set(counts.tolist())) >= 3 and counts.tolist() == mfaces,
+          f"vtp mixed: per-grain triangle counts {sorted(set(counts.tolist()))} = the OBJ export's")
+    mv = signed_volumes(mpoints, mconn, mgid, len(mgrains))
+    check(np.allclose(mv, [float(g["volume_mm3"]) for g in mgrains], rtol=1e-9, atol=0),
+          "vtp mixed: each grain's enclosed volume = grains.csv volume_mm3 (1e-9)")
 
     # .mhd: VTK reads the header (the Unit key and the comment after ElementDataFile do not
     # disturb it), the image's porosity is the one the export printed.
@@ -256,6 +296,26 @@ def consumer_meshio(args):
     otri = obj.cells_dict["triangle"]
     v = signed_volumes(obj.points.astype(float), otri, np.repeat(np.arange(n), len(otri) // n), n)
     check(len(otri) == len(tri) and np.allclose(v, volume, rtol=1e-9), "meshio obj: triangles and volumes = grains.csv")
+
+    # Grains with different meshes: the triangles of grain g follow those of grain g - 1 in both
+    # files, as many as its `o` block in the OBJ has.
+    mpack, mgrains, mfaces = mixed_fixture(args)
+    mvolume = np.array([float(g["volume_mm3"]) for g in mgrains])
+    mowner = np.repeat(np.arange(len(mgrains)), mfaces)
+    export(args, mpack, "stl", "mixed.stl")
+    mstl = meshio.read(os.path.join(args.work, "mixed.stl"))
+    mtri = mstl.cells_dict["triangle"]
+    check(len(mtri) == sum(mfaces), f"meshio stl mixed: {len(mtri)} triangles = the OBJ's {sum(mfaces)}")
+    if len(mtri) == sum(mfaces):
+        v = signed_volumes(mstl.points.astype(float), mtri, mowner, len(mgrains))
+        check(np.allclose(v, mvolume, rtol=1e-5), "meshio stl mixed: each grain's volume = grains.csv (float32, 1e-5)")
+    mobj = meshio.read(os.path.join(args.work, "mixed", "pack.obj"))
+    motri = mobj.cells_dict["triangle"]
+    if len(motri) == sum(mfaces):
+        v = signed_volumes(mobj.points.astype(float), motri, mowner, len(mgrains))
+        check(np.allclose(v, mvolume, rtol=1e-9), "meshio obj mixed: each grain's volume = grains.csv (1e-9)")
+    else:
+        check(False, f"meshio obj mixed: {len(motri)} triangles, the OBJ has {sum(mfaces)} faces")
     return 0
 
 

@@ -44,6 +44,77 @@ refinement = 1
 fractions = [{ min = 0.3, max = 0.5, mass_percent = 30.0 }]
 )";
 
+// Shapes written by hand as OBJ text (not by our writer): a tetrahedron, a cube, a 12-sided
+// prism (a cylinder) and an L-shaped prism, which is not convex and settles as its hull.
+constexpr const char* kShapesObj = R"(# four test grains, units arbitrary (scaled to the sieve size)
+o tetrahedron
+v 0 0 0
+v 1 0 0
+v 0 1 0
+v 0 0 1
+f 1 3 2
+f 1 2 4
+f 1 4 3
+f 2 3 4
+o cube
+v 0 0 0
+v 1 0 0
+v 1 1 0
+v 0 1 0
+v 0 0 1
+v 1 0 1
+v 1 1 1
+v 0 1 1
+f -8 -5 -6 -7
+f -4 -3 -2 -1
+f -8 -7 -3 -4
+f -7 -6 -2 -3
+f -6 -5 -1 -2
+f -5 -8 -4 -1
+o l_prism
+v 0 0 0
+v 2 0 0
+v 2 1 0
+v 1 1 0
+v 1 2 0
+v 0 2 0
+v 0 0 0.8
+v 2 0 0.8
+v 2 1 0.8
+v 1 1 0.8
+v 1 2 0.8
+v 0 2 0.8
+f -12 -7 -8 -9 -10 -11
+f -6 -5 -4 -3 -2 -1
+f -12 -11 -5 -6
+f -11 -10 -4 -5
+f -10 -9 -3 -4
+f -9 -8 -2 -3
+f -8 -7 -1 -2
+f -7 -12 -6 -1
+)";
+
+// A 12-sided prism (cylinder of height 1.2, radius 0.5), faces as polygons.
+std::string cylinder_obj() {
+  std::ostringstream o;
+  o << "o cylinder\n";
+  const int n = 12;
+  for (int z = 0; z < 2; ++z)
+    for (int i = 0; i < n; ++i)
+      o << "v " << 0.5 * std::cos(2 * M_PI * i / n) << ' ' << 0.5 * std::sin(2 * M_PI * i / n) << ' ' << 1.2 * z << "\n";
+  // -24 .. -13 bottom ring, -12 .. -1 top ring (relative to the last vertex).
+  o << "f";
+  for (int i = n - 1; i >= 0; --i) o << ' ' << i - 2 * n;
+  o << "\nf";
+  for (int i = 0; i < n; ++i) o << ' ' << i - n;
+  o << "\n";
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    o << "f " << i - 2 * n << ' ' << j - 2 * n << ' ' << j - n << ' ' << i - n << "\n";
+  }
+  return o.str();
+}
+
 fs::path temp_dir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("settle3d_mixed_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -178,6 +249,166 @@ TEST(MixedTopologies, AnalysisAndExportsSeeEveryGrainWhole) {
   EXPECT_EQ(std::stoull(line), pack.vertices.size() / 3);
   fs::remove_all(dir);
 }
+
+// The acceptance scene of issue 10: level-3 quartz, level-1 mica and grains from a folder of OBJ
+// files (three shapes in one, a cylinder in the other), tr, walls.
+struct FileScene {
+  fs::path dir;
+  std::string text;
+};
+
+// Removes a folder at exit (the scene is shared by the tests of this file).
+struct RemovedAtExit {
+  fs::path dir;
+  ~RemovedAtExit() { fs::remove_all(dir); }
+};
+
+const FileScene& file_scene() {
+  static const FileScene scene = [] {
+    FileScene s;
+    s.dir = temp_dir("file_scene");
+    fs::create_directories(s.dir / "shapes");
+    std::ofstream(s.dir / "shapes" / "a_shapes.obj") << kShapesObj;
+    std::ofstream(s.dir / "shapes" / "b_cylinder.obj") << cylinder_obj();
+    s.text = R"(
+[box]
+size = [1.8, 1.8, 1.8]
+[run]
+seed = 3
+processes = ["translation", "rotation"]
+[boundaries]
+sides = "wall"
+[[grain]]
+type = "quartz"
+refinement = 3
+mass_percent = { medium_sand = 40.0 }
+[[grain]]
+type = "mica"
+refinement = 1
+fractions = [{ min = 0.3, max = 0.45, mass_percent = 20.0 }]
+[[grain]]
+type = "feldspar"
+shape = "shapes"
+fractions = [{ min = 0.25, max = 0.45, mass_percent = 40.0 }]
+)";
+    return s;
+  }();
+  static const RemovedAtExit cleanup{scene.dir};
+  return scene;
+}
+
+const Pack& file_pack() {
+  static const Pack pack = [] {
+    const FileScene& fsc = file_scene();
+    std::ofstream(fsc.dir / "scene.toml") << fsc.text;
+    return run_scene(load_scene(fsc.dir / "scene.toml"));
+  }();
+  return pack;
+}
+
+TEST(FileShapes, MixedWithRefinedGrainsSettlesToACheckedPack) {
+  const Pack& pack = file_pack();
+  const Scene& scene = pack.scene;
+  ASSERT_EQ(scene.grains.size(), 3u);
+  EXPECT_EQ(scene.grains[2].shape_summary.shapes, 4u);  // three in one file, one in the other
+  // The L prism is not convex: its hull spans the notch with a triangle of area 1/2 over an L of
+  // area 3, so it adds a sixth.
+  EXPECT_NEAR(scene.grains[2].shape_summary.hull_volume_added_percent, 100.0 / 6.0, 1e-9);
+  // Level-3 icosphere, level-1 icosphere, and four hulls (some may not have settled).
+  EXPECT_GE(pack.shapes.size(), 5u);
+  ASSERT_GE(pack.grains.size(), 40u);
+  std::set<std::uint32_t> file_topologies;
+  for (std::size_t g = 0; g < pack.grains.size(); ++g) {
+    const std::uint32_t kind = pack.grains[g].kind;
+    if (kind == 0) {
+      EXPECT_EQ(pack.vertex_count(g), 642u);
+    } else if (kind == 1) {
+      EXPECT_EQ(pack.vertex_count(g), 42u);
+    } else {
+      // Hull vertex counts: tetrahedron 4, cube 8, hull of the L prism 10, cylinder 24.
+      const std::uint32_t n = pack.vertex_count(g);
+      EXPECT_TRUE(n == 4 || n == 8 || n == 10 || n == 24) << n;
+      file_topologies.insert(pack.grains[g].shape);
+    }
+  }
+  EXPECT_GE(file_topologies.size(), 3u) << "grains drew from several of the file's shapes";
+  EXPECT_EQ(pack.stats.forced_stops, 0u);
+  expect_no_interpenetration(pack);
+  expect_every_grain_stable(pack);
+}
+
+TEST(FileShapes, RoundTripsThroughThePackFileWithoutTheShapeFiles) {
+  const Pack& pack = file_pack();
+  const fs::path dir = temp_dir("file_roundtrip");
+  write_pack_file(pack, dir / "pack.s3d");
+  // The pack holds every grain's mesh: reading, analysing and exporting need no shape file.
+  const fs::path moved = file_scene().dir / "shapes_moved";
+  fs::rename(file_scene().dir / "shapes", moved);
+  const Pack back = read_pack_file(dir / "pack.s3d");
+  EXPECT_EQ(pack_hash(back), pack_hash(pack));
+  const PackAnalysis a = analyze(back), b = analyze(pack);
+  EXPECT_EQ(a.porosity_total, b.porosity_total);
+  write_vtp(back, dir / "pack.vtp");
+  write_obj(back, dir / "pack.obj");
+  write_stl(back, dir / "pack.stl");
+  EXPECT_EQ(fs::file_size(dir / "pack.stl"), 84 + 50 * back.triangle_count());
+  // Making new grains does need them: the scene no longer loads, and says where and why.
+  try {
+    load_scene(file_scene().dir / "scene.toml");
+    ADD_FAILURE() << "a scene whose shape folder is gone loaded";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("scene.toml:"), std::string::npos) << what;
+    EXPECT_NE(what.find("grain[2].shape"), std::string::npos) << what;
+    EXPECT_NE(what.find("shapes"), std::string::npos) << what;
+  }
+  fs::rename(moved, file_scene().dir / "shapes");
+  fs::remove_all(dir);
+}
+
+// The parametric families settle to packs the checker accepts, each grain with its family's mesh.
+struct FamilyCase {
+  const char* name;
+  const char* keys;  // the grain table's shape keys
+  std::uint32_t topologies;  // distinct meshes the kind has
+};
+
+class FamilyShapes : public ::testing::TestWithParam<FamilyCase> {};
+
+TEST_P(FamilyShapes, SettleToACheckedPack) {
+  const FamilyCase& c = GetParam();
+  const std::string text = std::string(R"(
+[box]
+size = [1.6, 1.6, 1.6]
+[run]
+seed = 2
+refinement = 2
+processes = ["translation", "rotation"]
+[boundaries]
+sides = "periodic"
+[[grain]]
+type = "quartz"
+)") + c.keys + "\nmass_percent = { medium_sand = 100.0 }\n";
+  const Scene scene = parse_scene(text, std::string(c.name) + ".toml");
+  EXPECT_EQ(scene.grains[0].shape_summary.shapes, c.topologies);
+  const Pack pack = run_scene(scene);
+  ASSERT_GE(pack.grains.size(), 30u);
+  EXPECT_LE(pack.shapes.size(), c.topologies);
+  if (c.topologies > 1) {
+    EXPECT_GE(pack.shapes.size(), 2u) << "grains drew from several variants";
+  }
+  EXPECT_EQ(pack.stats.forced_stops, 0u);
+  expect_no_interpenetration(pack);
+  expect_every_grain_stable(pack);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Families, FamilyShapes,
+    ::testing::Values(FamilyCase{"ellipsoid", "shape = \"ellipsoid\"\naxis_ratios = [1.0, 0.8, 0.8]", 1},
+                      FamilyCase{"near_cube", "shape = \"superellipsoid\"\naxis_ratios = [1.0, 1.0, 1.0]\nblockiness = 8", 1},
+                      FamilyCase{"plate", "shape = \"superellipsoid\"\naxis_ratios = [1.0, 1.0, 0.3]\nblockiness = 4", 1},
+                      FamilyCase{"sand_grain", "shape = \"sand_grain\"\nsphericity = 0.7\nroundness = 0.3\nvariants = 4", 4}),
+    [](const ::testing::TestParamInfo<FamilyCase>& p) { return std::string(p.param.name); });
 
 }  // namespace
 }  // namespace s3d::test

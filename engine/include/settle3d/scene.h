@@ -26,12 +26,40 @@ struct SizeFraction {
   double mass_percent = 0.0;  // of the total mass of all types and fractions
 };
 
+// Where a kind's grain shapes come from (docs/grains.md, "Shapes"): the paper's morphed
+// icosphere, a parametric family, or closed triangle meshes read from a file.
+enum class ShapeSource { icosphere, ellipsoid, superellipsoid, sand_grain, file };
+
+struct ShapeSpec {  // grain.shape and its family's keys
+  ShapeSource source = ShapeSource::icosphere;
+  std::filesystem::path file;       // file or folder, resolved against the scene file's folder
+  double blockiness = 4.0;          // superellipsoid: |x/a|^p + |y/b|^p + |z/c|^p = 1, p >= 1
+  double sphericity = 0.8;          // sand_grain: base semi-axes 1 : s^1/2 : s, s in (0, 1]
+  double roundness = 0.5;           // sand_grain: 0 angular ... 1 the smooth ellipsoid
+  std::uint32_t variants = 1;       // sand_grain: how many different grains it draws from
+  std::uint64_t shape_seed = 1;     // sand_grain: the variants' corners (not the run's seed: a
+                                    // kind's shapes stay the same whatever the stream does)
+  std::uint64_t max_triangles = 0;  // file: decimate shapes with more (0: keep them as they are)
+  int source_line = 0;              // of the shape key, for messages (0: none given)
+};
+
+// What reading a kind's shape files found (left empty when a saved pack's scene is parsed without
+// its files): the report shows it.
+struct ShapeSummary {
+  std::uint32_t shapes = 0;
+  std::uint64_t min_triangles = 0, max_triangles = 0;     // after hull and decimation
+  double hull_volume_added_percent = 0.0;                 // largest over the shapes
+  double decimation_volume_lost_percent = 0.0;            // largest over the shapes
+};
+
 struct GrainKind {
   std::string type;  // quartz, feldspar or mica
   std::string key;   // where the scene file defines it, for messages: "grain[0]" or "layer[1].grain[0]"
   double density = 2.65;  // g/cm3
   Morphology morphology;
   int refinement = -1;  // its icosphere level; -1: the scene's (run.refinement)
+  ShapeSpec shape;
+  ShapeSummary shape_summary;
   std::vector<SizeFraction> fractions;
   int source_line = 0;
 };
@@ -109,8 +137,11 @@ const char* floor_mode_name(FloorMode mode);
 // problem; nothing is simulated before the whole file has been checked.
 Scene load_scene(const std::filesystem::path& path);
 
-// Same, from TOML text (the name is used in messages).
-Scene parse_scene(const std::string& text, const std::string& source_name);
+// Same, from TOML text (the name is used in messages; shape file paths are relative to its
+// folder). `skip` parses a saved pack's scene without reading its shape files (the pack holds
+// every grain's mesh; only a run that makes new grains needs them).
+enum class ShapeFiles { read, skip };
+Scene parse_scene(const std::string& text, const std::string& source_name, ShapeFiles files = ShapeFiles::read);
 
 // `above` deposited onto a pack of `below` (which may itself stand on a foundation): below's
 // layers and kinds first, then above's; processes, seed and grain cap are above's. Throws
@@ -119,7 +150,8 @@ Scene parse_scene(const std::string& text, const std::string& source_name);
 Scene stack_scenes(const Scene& below, const Scene& above, const std::string& pack_name);
 
 // The stacked scene of a foundation list as pack.s3d stores it (parse and stack, bottom first).
-Scene scene_from_sources(const std::vector<SceneSource>& sources, const std::string& pack_name);
+Scene scene_from_sources(const std::vector<SceneSource>& sources, const std::string& pack_name,
+                         ShapeFiles files = ShapeFiles::read);
 
 // DIN 4022 fraction bounds in mm; false when the name is unknown.
 bool din4022_fraction(const std::string& name, double& min_mm, double& max_mm);
