@@ -41,8 +41,11 @@ SettledStore::SettledStore(const std::vector<Topology>& topologies, std::uint64_
     *v = AppendOnlyArray<double>(block_of(sizeof(double)), grains * most_vertices, most_vertices);
   for (auto* v : {&nx_, &ny_, &nz_})
     *v = AppendOnlyArray<double>(block_of(sizeof(double)), grains * most_triangles, most_triangles);
+  // Arrays indexed by one slot index must have blocks of the same length in elements, so that
+  // they skip to the next block at the same runs (a run that does not fit starts a new block):
+  // the patch boxes set it for the patches' n_y too.
   patch_bounds_ = AppendOnlyArray<Aabb>(block_of(sizeof(Aabb)), grains * most_patches, most_patches);
-  patch_max_ny_ = AppendOnlyArray<double>(block_of(sizeof(double)), grains * most_patches, most_patches);
+  patch_max_ny_ = AppendOnlyArray<double>(block_of(sizeof(Aabb)), grains * most_patches, most_patches);
 }
 
 std::uint32_t SettledStore::add(const SettledGrain& grain, std::uint32_t topology,
@@ -56,8 +59,8 @@ std::uint32_t SettledStore::add(const SettledGrain& grain, std::uint32_t topolog
   slot.topology = topology;
   const std::size_t v = mesh.vertex_count, f = mesh.triangles.size();
   slot.vertex = vx_.append(v);
-  vy_.append(v);
-  vz_.append(v);
+  [[maybe_unused]] const std::size_t y_index = vy_.append(v), z_index = vz_.append(v);
+  assert(y_index == slot.vertex && z_index == slot.vertex);
   double *x = vx_.at_mut(slot.vertex), *y = vy_.at_mut(slot.vertex), *z = vz_.at_mut(slot.vertex);
   double top = top_.load(std::memory_order_relaxed);
   for (std::size_t i = 0; i < v; ++i) {
@@ -66,13 +69,14 @@ std::uint32_t SettledStore::add(const SettledGrain& grain, std::uint32_t topolog
     z[i] = world_vertices[i].z;
     top = std::max(top, world_vertices[i].y);
   }
-  // The three coordinate arrays (and the three normal arrays) grow in step, so one index serves
-  // all three.
+  // The three coordinate arrays (and the three normal arrays, and the two patch arrays) have the
+  // same block length and grow in step, so one index serves each group.
   slot.triangle = nx_.append(f);
-  ny_.append(f);
-  nz_.append(f);
+  [[maybe_unused]] const std::size_t ny_run = ny_.append(f), nz_run = nz_.append(f);
+  assert(ny_run == slot.triangle && nz_run == slot.triangle);
   slot.patch = patch_bounds_.append(st.patches);
-  patch_max_ny_.append(st.patches);
+  [[maybe_unused]] const std::size_t ny_index = patch_max_ny_.append(st.patches);
+  assert(ny_index == slot.patch);
   double *nx = nx_.at_mut(slot.triangle), *ny = ny_.at_mut(slot.triangle), *nz = nz_.at_mut(slot.triangle);
   Aabb* boxes = patch_bounds_.at_mut(slot.patch);
   double* max_ny = patch_max_ny_.at_mut(slot.patch);
