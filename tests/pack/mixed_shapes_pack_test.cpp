@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include <cstring>
@@ -247,6 +249,26 @@ TEST(MixedTopologies, AnalysisAndExportsSeeEveryGrainWhole) {
   while (std::getline(poly, line) && line[0] == '#') {
   }
   EXPECT_EQ(std::stoull(line), pack.vertices.size() / 3);
+  // VRML and ASCII STL: one shape / solid per grain, each with its own vertex and facet count.
+  write_vrml(pack, dir / "pack.wrl");
+  write_stl_ascii(pack, dir / "pack_ascii.stl");
+  std::ifstream stl_text(dir / "pack_ascii.stl");
+  std::vector<std::size_t> facet_counts;
+  for (std::string l; std::getline(stl_text, l);) {
+    if (l.rfind("solid ", 0) == 0) facet_counts.push_back(0);
+    if (l.find("facet normal") != std::string::npos) ++facet_counts.back();
+  }
+  ASSERT_EQ(facet_counts.size(), pack.grains.size());
+  for (std::size_t g = 0; g < pack.grains.size(); ++g) EXPECT_EQ(facet_counts[g], pack.triangles_of(g).size());
+  std::ifstream wrl(dir / "pack.wrl");
+  std::size_t shapes = 0;
+  for (std::string l; std::getline(wrl, l);) shapes += l.find(" Shape {") != std::string::npos;
+  EXPECT_EQ(shapes, pack.grains.size());
+  // The voxel image of the box: its porosity converges to the exact one (voxel 0.01 mm, 160^3).
+  VoxelOptions vo;
+  vo.voxel_mm = 0.01;
+  const VoxelImage image = voxelize(pack, vo);
+  EXPECT_NEAR(image.porosity, a.porosity_total, 0.005) << "voxel " << image.porosity << " exact " << a.porosity_total;
   fs::remove_all(dir);
 }
 
@@ -363,6 +385,68 @@ TEST(FileShapes, RoundTripsThroughThePackFileWithoutTheShapeFiles) {
     EXPECT_NE(what.find("shapes"), std::string::npos) << what;
   }
   fs::rename(moved, file_scene().dir / "shapes");
+  fs::remove_all(dir);
+}
+
+// max_triangles decimates a dense file shape through the scene: the kind's meshes have at most
+// that many triangles, and the volume lost is reported.
+TEST(FileShapes, MaxTrianglesDecimatesADenseShape) {
+  const fs::path dir = temp_dir("decimate");
+  // A level-4 icosphere (5,120 triangles) as OBJ, written here from its definition.
+  std::ostringstream obj;
+  obj << "o dense\n";
+  std::vector<std::array<double, 3>> v;
+  std::vector<std::array<int, 3>> f;
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  for (const auto& p : std::vector<std::array<double, 3>>{{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                                                         {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}}) {
+    const double n = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    v.push_back({p[0] / n, p[1] / n, p[2] / n});
+  }
+  f = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+       {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8}, {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  for (int level = 0; level < 4; ++level) {
+    std::map<std::pair<int, int>, int> mid;
+    auto middle = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      if (auto it = mid.find(key); it != mid.end()) return it->second;
+      std::array<double, 3> m{v[a][0] + v[b][0], v[a][1] + v[b][1], v[a][2] + v[b][2]};
+      const double n = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+      v.push_back({m[0] / n, m[1] / n, m[2] / n});
+      return mid[key] = static_cast<int>(v.size()) - 1;
+    };
+    std::vector<std::array<int, 3>> next;
+    for (const auto& tri : f) {
+      const int ab = middle(tri[0], tri[1]), bc = middle(tri[1], tri[2]), ca = middle(tri[2], tri[0]);
+      next.insert(next.end(), {{tri[0], ab, ca}, {tri[1], bc, ab}, {tri[2], ca, bc}, {ab, bc, ca}});
+    }
+    f = next;
+  }
+  obj.precision(17);
+  for (const auto& p : v) obj << "v " << p[0] << ' ' << p[1] << ' ' << p[2] << "\n";
+  for (const auto& tri : f) obj << "f " << tri[0] + 1 << ' ' << tri[1] + 1 << ' ' << tri[2] + 1 << "\n";
+  std::ofstream(dir / "dense.obj") << obj.str();
+  const std::string scene = R"([box]
+size = [2.0, 2.0, 2.0]
+[[grain]]
+type = "quartz"
+shape = "dense.obj"
+max_triangles = 300
+mass_percent = { medium_sand = 100.0 }
+)";
+  std::ofstream(dir / "scene.toml") << scene;
+  const Scene s = load_scene(dir / "scene.toml");
+  const ShapeSummary& sum = s.grains[0].shape_summary;
+  EXPECT_EQ(f.size(), 5120u);
+  EXPECT_LE(sum.max_triangles, 300u);
+  EXPECT_GE(sum.max_triangles, 100u);
+  EXPECT_GT(sum.decimation_volume_lost_percent, 0.0);
+  EXPECT_LT(sum.decimation_volume_lost_percent, 15.0);
+  RunOptions few;
+  few.max_grains = 20;
+  const Pack pack = run_scene(s, few);
+  ASSERT_EQ(pack.shapes.size(), 1u);
+  EXPECT_LE(pack.shapes[0].triangles.size(), 300u);
   fs::remove_all(dir);
 }
 
