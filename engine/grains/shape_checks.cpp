@@ -22,8 +22,11 @@ std::string format_number(double v) {
   return buf;
 }
 
+// Built with snprintf in one go: "(" + std::string&& trips GCC 12's -Wrestrict false positive.
 std::string format_point(Vec3 p) {
-  return "(" + format_number(p.x) + ", " + format_number(p.y) + ", " + format_number(p.z) + ")";
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.4g, %.4g, %.4g)", p.x, p.y, p.z);
+  return buf;
 }
 
 std::string plural(std::size_t n, const char* one, const char* many) {
