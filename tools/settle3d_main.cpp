@@ -401,7 +401,8 @@ int cmd_render(const std::string& pack_path, const std::string& out, const std::
 }
 
 int cmd_mesh(const std::string& pack_path, const std::string& out, std::optional<double> merge_radius,
-             const std::string& tetgen_switches, const std::string& window, double time_limit_s) {
+             const std::string& tetgen_switches, const std::string& window, double time_limit_s,
+             const std::string& surfaces) {
   if (merge_radius && !(*merge_radius > 0.0))
     throw s3d::InputError("mesh: --merge-radius must be > 0 mm (leave it out for the default)");
   const s3d::Pack pack = s3d::read_pack_file(pack_path);
@@ -412,6 +413,8 @@ int cmd_mesh(const std::string& pack_path, const std::string& out, std::optional
   o.tetgen_switches = tetgen_switches;
   if (!window.empty()) o.window = parse_six(window, "--window");
   o.tetgen_time_limit_s = time_limit_s;
+  using Surfaces = s3d::MeshOptions::Surfaces;
+  o.surfaces = surfaces == "exact" ? Surfaces::exact : surfaces == "steiner" ? Surfaces::steiner : Surfaces::automatic;
   if (::isatty(STDERR_FILENO)) o.progress = [](const std::string& stage) { std::fprintf(stderr, "mesh: %s\n", stage.c_str()); };
   const s3d::MeshResult r = s3d::mesh_pack(pack, o, dir);
   std::printf("%zu nodes, %zu tetrahedra; merge radius %g mm (%zu nodes merged); smallest tetrahedron %.3g mm3\n",
@@ -421,6 +424,12 @@ int cmd_mesh(const std::string& pack_path, const std::string& out, std::optional
               "%zu tetrahedra with one below 5 deg (TetGen -%s; histograms in mesh.json)\n",
               q.radius_ratio_median, q.radius_ratio_max, q.above_ratio_1000, q.min_dihedral_deg, q.max_dihedral_deg,
               q.below_dihedral_5deg, r.switches.c_str());
+  if (r.boundary_steiner)
+    std::printf("note: meshed without -Y and -q (%s): %zu Steiner points on the surfaces (grain faces split, same "
+                "geometry; region volumes within %.2g of the grains'), no quality bound (docs/analysis.md)\n",
+                o.surfaces == Surfaces::steiner ? "--surfaces steiner"
+                                                : "TetGen could not keep the surfaces exact at any merge radius tried",
+                r.steiner_points, r.max_region_volume_error_rel);
   if (o.window)
     std::printf("window: %zu grains meshed, %zu cut faces (%.4g mm2 of grain cut by the window's planes); "
                 "pack.face has the boundary markers\n",
@@ -558,6 +567,12 @@ int main(int argc, char** argv) {
                    "stop TetGen after this many seconds (a merge radius that takes longer counts as failed; 0: none)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  std::string mesh_surfaces = "auto";
+  mesh->add_option("--surfaces", mesh_surfaces,
+                   "auto: keep the cleaned surfaces exact (-Y, quality -q1.414), and if TetGen cannot at any radius, let it "
+                   "split them with Steiner points (no -Y, no -q); exact or steiner: only that")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "exact", "steiner"}));
   mesh->add_option("--tetgen", tetgen_switches,
                    "TetGen switches added to the defaults pq1.414YAQ, e.g. a0.0001 (volume bound)");
 
@@ -597,7 +612,9 @@ int main(int argc, char** argv) {
     if (*analyze) return cmd_analyze(analyze_args);
     if (*exp) return cmd_export(export_args);
     if (*render) return cmd_render(render_pack_path, render_out, render_view, render_size);
-    if (*mesh) return cmd_mesh(mesh_pack_path, mesh_out, merge_radius, tetgen_switches, mesh_window, tetgen_time_limit);
+    if (*mesh)
+      return cmd_mesh(mesh_pack_path, mesh_out, merge_radius, tetgen_switches, mesh_window, tetgen_time_limit,
+                      mesh_surfaces);
     if (*diag) return cmd_diagenesis(dia);
   } catch (const s3d::InputError& e) {
     std::cerr << "settle3d: error: " << e.what() << "\n";

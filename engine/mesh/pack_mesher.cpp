@@ -18,6 +18,7 @@
 #include <limits>
 #include <map>
 #include <stdexcept>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,12 @@ namespace {
 //    the box leaves between far-apart surface nodes.
 // A: region attributes (grain id + 1, pore 0). Q: quiet.
 constexpr char kDefaultSwitches[] = "pq1.414YAQ";
+// The fallback when -Y fails (TetGen 1.5 asserts in segment recovery on some cleaned packs, e.g.
+// the 27,902-grain silt model, docs/analysis.md): Steiner points allowed on the boundary, no
+// quality refinement (with -q and without -Y, TetGen refines the thin pore wedges at the
+// contacts for minutes: more than 120 s on a 1 mm silt window that -pAQ meshes in seconds).
+constexpr char kFallbackSwitches[] = "pAQ";
+constexpr double kTetgenTolerance = 1e-8;  // TetGen 1.5's default -T, relative to the bounding box
 
 // Characters the appended switches may contain: TetGen's quality, volume, optimisation,
 // tolerance and verbosity switches and their numbers. Those that would change what we read back
@@ -279,19 +286,25 @@ TetMesh tetrahedralize_isolated(const std::string& switches, tetgenio& in, doubl
   return mesh;
 }
 
-std::string tetgen_switches(const std::string& extra) {
+std::string tetgen_switches(const std::string& extra, bool exact_boundary = true) {
   for (char c : extra)
     if (std::string_view(kAllowedSwitchChars).find(c) == std::string_view::npos)
       throw InputError("mesh: TetGen switches \"" + extra + "\": '" + std::string(1, c) +
                        "' is not allowed (allowed: quality, volume, optimisation, tolerance and "
                        "verbosity switches, e.g. \"a0.001\" or \"q1.2/15\")");
-  std::string all = kDefaultSwitches + extra;
+  std::string all = (exact_boundary ? kDefaultSwitches : kFallbackSwitches) + extra;
   tetgenbehavior b;
   std::vector<char> buffer(all.begin(), all.end());
   buffer.push_back('\0');
   if (!b.parse_commandline(buffer.data()) || b.order != 1 || b.refine || b.diagnose || b.convex)
     throw InputError("mesh: TetGen switches \"" + extra + "\" are not valid here");
   return all;
+}
+
+std::string format_relative(double r) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%+.2e", r);
+  return buf;
 }
 
 std::string format_mm(double mm) {
@@ -373,6 +386,9 @@ std::string mesh_json(const MeshResult& r) {
   j.key("merge_radius_mm").value(r.merge_radius_mm);
   j.key("merged_nodes").value(static_cast<unsigned long long>(r.merged_nodes));
   j.key("tetgen_switches").value(r.switches);
+  j.key("boundary_steiner").value(r.boundary_steiner);
+  j.key("steiner_points").value(static_cast<unsigned long long>(r.steiner_points));
+  j.key("max_region_volume_error_rel").value(r.max_region_volume_error_rel);
   j.key("pore_volume_mm3").value(r.pore_volume_mm3);
   j.key("min_tet_volume_mm3").value(r.min_tet_volume_mm3);
   if (r.window_volume_mm3 > 0.0) {
@@ -633,18 +649,28 @@ MeshResult mesh_with_radius(const Pack& pack, double radius, const std::string& 
   // TetGen does not always notice facets that cross (grains overlapping by more than the clean-up
   // can mend): it may mesh them anyway, giving a region what belongs to its neighbour. So each
   // region must fill exactly its grain's cleaned surface (up to rounding), else nothing is written.
-  double grains_volume = 0.0;
+  // Without -Y TetGen places Steiner points on the surfaces to within its tolerance (-T, 1e-8 of
+  // the bounding box), which moves a surface by that much: the bound then allows a layer that
+  // thick (ten times, for the points' spread) over the grain's area, beside the rounding bound.
+  const bool steiner = switches.find('Y') == std::string::npos;
+  const double diagonal = kern::norm(hi - lo);
+  double grains_volume = 0.0, steiner_allowance = 0.0;
   std::string mismatched;
   std::size_t n_mismatched = 0;
   for (std::size_t g = 0; g < n_grains; ++g) {
     const double expected = clean.grain_volume[g];
     grains_volume += expected;
-    if (std::abs(result.region_volume_mm3[g] - expected) <= 1e-6 * expected) continue;
+    const double layer = steiner ? 10.0 * kTetgenTolerance * diagonal * pack.grains[g].area : 0.0;
+    steiner_allowance += layer;
+    const double error = std::abs(result.region_volume_mm3[g] - expected);
+    result.max_region_volume_error_rel = std::max(result.max_region_volume_error_rel, error / expected);
+    if (error <= std::max(1e-6 * expected, layer)) continue;
     if (++n_mismatched <= 4) {
       const auto& c = pack.grains[g].cg;
       mismatched += "\n  grain " + std::to_string(g) + " at (" + std::to_string(c[0]) + ", " + std::to_string(c[1]) +
                     ", " + std::to_string(c[2]) + ") mm: its tetrahedra fill " +
-                    std::to_string(result.region_volume_mm3[g]) + " mm3 of its " + std::to_string(expected) + " mm3";
+                    std::to_string(result.region_volume_mm3[g]) + " mm3 of its " + std::to_string(expected) + " mm3 (" +
+                    format_relative(result.region_volume_mm3[g] / expected - 1.0) + ")";
     }
   }
   if (n_mismatched > 0)
@@ -652,7 +678,7 @@ MeshResult mesh_with_radius(const Pack& pack, double radius, const std::string& 
                              " grain(s) overlap others after the clean-up, so TetGen's regions do not "
                              "match the grains (try another --merge-radius):" + mismatched);
   const double pore_expected = (hi.x - lo.x) * (hi.y - lo.y) * (hi.z - lo.z) - grains_volume;
-  if (std::abs(result.pore_volume_mm3 - pore_expected) > 1e-6 * pore_expected)
+  if (std::abs(result.pore_volume_mm3 - pore_expected) > std::max(1e-6 * pore_expected, steiner_allowance))
     throw std::runtime_error("mesh: the pore space's tetrahedra fill " + std::to_string(result.pore_volume_mm3) +
                              " mm3 of its " + std::to_string(pore_expected) + " mm3: grains overlap");
 
@@ -713,6 +739,8 @@ MeshResult mesh_with_radius(const Pack& pack, double radius, const std::string& 
   const TetShapes shapes = measure_tet_shapes(mesh.points, mesh.tets);
   result.quality = shapes.summary;
   result.switches = switches;
+  result.boundary_steiner = switches.find('Y') == std::string::npos;
+  result.steiner_points = mesh.points.size() / 3 > n_nodes + 8 ? mesh.points.size() / 3 - (n_nodes + 8) : 0;
   if (!output.poly_only.empty()) {
     write_file_atomically(output.poly_only, poly);
     return result;
@@ -863,22 +891,40 @@ MeshResult mesh_or_plc(const Pack& whole, const MeshOptions& options, const Mesh
     throw InputError("mesh: merge radius " + std::to_string(radius) + " mm is more than 10 % of the "
                      "smallest grain's sieve diameter (" + std::to_string(sieve) + " mm)");
   const std::string switches = tetgen_switches(options.tetgen_switches);
-  if (radius > 0.0) return mesh_with_radius(pack, radius, switches, output, options, window);
-
+  const std::string fallback = tetgen_switches(options.tetgen_switches, false);
   // Default radius: the clean-up occasionally leaves a contact TetGen cannot recover or an overlap
   // (docs/analysis.md); another radius moves the nodes differently and usually avoids it. So the
-  // default tries a few radii around 2 % and reports the one that worked.
-  std::string failures;
-  for (const double factor : kDefaultRadiusFactors) {
-    const double r = factor * kDefaultRadiusFraction * sieve;
-    try {
-      return mesh_with_radius(pack, r, switches, output, options, window);
-    } catch (const std::runtime_error& e) {
-      failures += "\n  radius " + format_mm(r) + " mm: " + e.what();
-      if (options.progress) options.progress("merge radius " + format_mm(r) + " mm failed (" + e.what() + ")");
-    }
+  // default tries a few radii around 2 % and reports the one that worked. A radius given is the
+  // only one tried.
+  std::vector<double> radii;
+  if (radius > 0.0) {
+    radii.push_back(radius);
+  } else {
+    for (const double factor : kDefaultRadiusFactors) radii.push_back(factor * kDefaultRadiusFraction * sieve);
   }
-  throw std::runtime_error("mesh: no default merge radius gave a valid mesh:" + failures);
+  std::string failures;
+  auto attempt = [&](double r, const std::string& with) -> std::optional<MeshResult> {
+    try {
+      return mesh_with_radius(pack, r, with, output, options, window);
+    } catch (const std::runtime_error& e) {
+      failures += "\n  radius " + format_mm(r) + " mm, -" + with + ": " + e.what();
+      if (options.progress) options.progress("merge radius " + format_mm(r) + " mm, -" + with + " failed (" + e.what() + ")");
+      return std::nullopt;
+    }
+  };
+  using Surfaces = MeshOptions::Surfaces;
+  if (options.surfaces != Surfaces::steiner)
+    for (const double r : radii)
+      if (std::optional<MeshResult> m = attempt(r, switches)) return *m;
+  // Exact surfaces failed at every radius (or were not asked for): TetGen may put Steiner points
+  // on them (said in the result and mesh.json), at the first radius.
+  if (options.surfaces != Surfaces::exact) {
+    if (options.progress && options.surfaces == Surfaces::automatic)
+      options.progress("retrying without -Y: TetGen may add Steiner points on the surfaces");
+    if (std::optional<MeshResult> m = attempt(radii.front(), fallback)) return *m;
+  }
+  throw std::runtime_error(std::string("mesh: no ") + (radius > 0.0 ? "" : "default ") +
+                           "merge radius gave a valid mesh, with or without -Y:" + failures);
 }
 
 }  // namespace

@@ -411,6 +411,52 @@ TEST(Mesher, SettledPack) {
   fs::remove_all(dir);
 }
 
+// --surfaces steiner (the fallback when -Y cannot recover a PLC's segments, as on the silt
+// model): TetGen splits the surfaces with Steiner points, and each region still fills its grain's
+// cleaned surface, to within TetGen's tolerance layer (1e-8 of the box diagonal, ten times, over
+// the grain's area), the pore space the rest of the box.
+TEST(Mesher, SteinerSurfacesFillTheSameRegions) {
+  const Pack pack = run_scene(load_scene(std::string(SETTLE3D_SCENES) + "/quartz_medium_tr.toml"));
+  const fs::path dir = temp_dir("steiner");
+  MeshOptions options;
+  options.surfaces = MeshOptions::Surfaces::steiner;
+  const MeshResult result = mesh_pack(pack, options, dir);
+  EXPECT_TRUE(result.boundary_steiner);
+  EXPECT_EQ(result.switches.find('Y'), std::string::npos) << result.switches;
+  EXPECT_EQ(result.switches.find('q'), std::string::npos) << result.switches;
+  const CleanSurfaces clean = clean_contacts(pack, result.merge_radius_mm);
+  const ReadMesh mesh = read_mesh(dir);
+  ASSERT_EQ(mesh.tets.size(), result.tetrahedra);
+  EXPECT_EQ(result.steiner_points, mesh.nodes.size() - clean.nodes.size() - 8);
+  const std::size_t n = pack.grains.size();
+  std::vector<double> region_volume(n, 0.0);
+  double pore = 0.0, total = 0.0;
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (const auto& p : mesh.nodes) {
+    lo = {std::min(lo.x, p[0]), std::min(lo.y, p[1]), std::min(lo.z, p[2])};
+    hi = {std::max(hi.x, p[0]), std::max(hi.y, p[1]), std::max(hi.z, p[2])};
+  }
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
+    const double v = tet_volume(mesh, mesh.tets[t]);
+    ASSERT_GT(v, 0.0) << "tetrahedron " << t;
+    total += v;
+    (mesh.region[t] == 0 ? pore : region_volume[static_cast<std::size_t>(mesh.region[t] - 1)]) += v;
+  }
+  const double diagonal = kern::norm(hi - lo);
+  double worst = 0.0;
+  for (std::size_t g = 0; g < n; ++g) {
+    const double layer = 10.0 * 1e-8 * diagonal * pack.grains[g].area;
+    EXPECT_NEAR(region_volume[g], clean.grain_volume[g], std::max(1e-6 * clean.grain_volume[g], layer)) << "grain " << g;
+    worst = std::max(worst, std::abs(region_volume[g] / clean.grain_volume[g] - 1.0));
+  }
+  EXPECT_NEAR(worst, result.max_region_volume_error_rel, 1e-9);
+  const double box = (hi.x - lo.x) * (hi.y - lo.y) * (hi.z - lo.z);
+  EXPECT_NEAR(total, box, 1e-9 * box);
+  std::cout << "[ steiner  ] " << n << " grains: " << result.tetrahedra << " tetrahedra, " << result.steiner_points
+            << " Steiner points, largest region volume error " << worst << "\n";
+  fs::remove_all(dir);
+}
+
 // A grid of cubes, each split into six tetrahedra around its main diagonal (conforming), inner
 // nodes moved at random when `jitter` > 0; region = cube index + 1.
 TetSoup cube_grid(int n, double jitter, std::uint64_t seed) {

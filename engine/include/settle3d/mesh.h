@@ -21,6 +21,11 @@ struct MeshOptions {
   double merge_radius_mm = 0.0;
   // Extra TetGen switches appended to the defaults (e.g. "a0.001" for a volume bound).
   std::string tetgen_switches;
+  // How the cleaned surfaces go to TetGen: exact keeps them as they are (-Y, with the quality
+  // bound -q1.414); steiner lets TetGen split them with Steiner points (no -Y, no -q), which
+  // meshes PLCs whose segments -Y cannot recover; auto tries exact at every radius first, then
+  // steiner at the first radius (MeshResult::boundary_steiner says which was used).
+  enum class Surfaces { automatic, exact, steiner } surfaces = Surfaces::automatic;
   // Called at the start of each stage (clean-up, TetGen, checks) with a one-line description;
   // meshing a pack of thousands of grains takes minutes.
   std::function<void(const std::string&)> progress;
@@ -57,6 +62,15 @@ struct MeshResult {
   double pore_volume_mm3 = 0.0;
   double min_tet_volume_mm3 = 0.0;
   std::string switches;  // the TetGen switches used
+  // True when TetGen could not recover the cleaned surfaces exactly (-Y) at any radius tried and
+  // the mesh was made without -Y (and without -q): TetGen then adds Steiner points on the
+  // surfaces, which stay geometrically the same (the volume checks hold), but grain faces are
+  // split and interior quality is not bounded. steiner_points counts the nodes TetGen added.
+  bool boundary_steiner = false;
+  std::size_t steiner_points = 0;
+  // Largest |region volume / cleaned grain volume - 1| (rounding with -Y; with Steiner points on
+  // the surfaces up to TetGen's tolerance layer).
+  double max_region_volume_error_rel = 0.0;
   MeshQuality quality;
   // With a window: the grains meshed (those reaching into it), the cut faces on its planes and
   // their area (grain side), and the window's volume that the tetrahedra fill.
