@@ -47,8 +47,10 @@ constexpr char kDefaultSwitches[] = "pq1.414YAQ";
 // The fallback when -Y fails (TetGen 1.5 asserts in segment recovery on some cleaned packs, e.g.
 // the 27,902-grain silt model, docs/analysis.md): Steiner points allowed on the boundary, no
 // quality refinement (with -q and without -Y, TetGen refines the thin pore wedges at the
-// contacts for minutes: more than 120 s on a 1 mm silt window that -pAQ meshes in seconds).
-constexpr char kFallbackSwitches[] = "pAQ";
+// contacts for minutes: more than 120 s on a 1 mm silt window that -pAQ meshes in seconds), and
+// a coplanarity tolerance of 1e-12 instead of 1e-8 (with 1e-8 TetGen stops on the whole silt
+// model with "a too small input feature": merged contacts leave features of 1e-7 of the box).
+constexpr char kFallbackSwitches[] = "pAQT1e-12";
 constexpr double kTetgenTolerance = 1e-8;  // TetGen 1.5's default -T, relative to the bounding box
 
 // Characters the appended switches may contain: TetGen's quality, volume, optimisation,
