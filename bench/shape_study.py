@@ -8,7 +8,7 @@ For each shape: one size (0.3 mm sieve diameter, like the sphere check), transla
 rotation, periodic sides, a cubic box (3 mm: 10 sieve diameters), seeds 1-3. Reports, mean ± sd
 over the seeds: grains in the box, porosity and contacts per grain in the interior window
 (`settle3d analyze`'s default margin), jammed grains, forced stops and the run's time. Prints a
-Markdown table. About 5 minutes on the 2-core development machine.
+Markdown table. About 10 minutes on the 2-core development machine (595 s of `run` on 2026-12-18).
 """
 import argparse
 import json

@@ -32,4 +32,15 @@ const char* sides_mode_name(SidesMode m) {
 
 const char* floor_mode_name(FloorMode m) { return m == FloorMode::support ? "support" : "stop"; }
 
+const char* shape_source_name(ShapeSource s) {
+  switch (s) {
+    case ShapeSource::icosphere: return "icosphere";
+    case ShapeSource::ellipsoid: return "ellipsoid";
+    case ShapeSource::superellipsoid: return "superellipsoid";
+    case ShapeSource::sand_grain: return "sand_grain";
+    case ShapeSource::file: return "file";
+  }
+  return "?";
+}
+
 }  // namespace s3d

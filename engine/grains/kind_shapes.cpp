@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "icosphere.h"
@@ -54,14 +55,14 @@ KindShape template_of(const ShapeMesh& mesh, bool align) {
     axes.row(2) = eigen.eigenvectors().col(0).transpose();  // shortest -> z
     if (axes.determinant() < 0.0) axes.row(2) *= -1.0;
     for (Vec3& p : v) p = to_vec3(axes * to_eigen(p));
+    Aabb box;
+    for (const Vec3& p : v) box.grow(p);
+    std::array<double, 3> extent{box.hi.x - box.lo.x, box.hi.y - box.lo.y, box.hi.z - box.lo.z};
+    std::sort(extent.begin(), extent.end());
+    for (Vec3& p : v) p = (1.0 / extent[1]) * p;
   }
   out.shape.vertices = std::move(v);
   finish_shape_template(out.shape, mesh.triangles);
-  if (align) {
-    const double s = 1.0 / out.shape.intermediate_extent;
-    for (Vec3& p : out.shape.vertices) p = s * p;
-    finish_shape_template(out.shape, mesh.triangles);
-  }
   return out;
 }
 

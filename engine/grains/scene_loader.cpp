@@ -217,14 +217,12 @@ void read_shape(const SceneReader& r, const toml::table& g, const std::string& p
     name = r.string(*node, prefix + "shape");
     shape.source_line = static_cast<int>(node->source().begin.line);
   }
-  static const std::vector<std::pair<std::string, ShapeSource>> families = {
-      {"icosphere", ShapeSource::icosphere},
-      {"ellipsoid", ShapeSource::ellipsoid},
-      {"superellipsoid", ShapeSource::superellipsoid},
-      {"sand_grain", ShapeSource::sand_grain}};
-  const auto family = std::find_if(families.begin(), families.end(), [&](const auto& f) { return f.first == name; });
-  if (family != families.end()) {
-    shape.source = family->second;
+  static constexpr ShapeSource kFamilies[] = {ShapeSource::icosphere, ShapeSource::ellipsoid,
+                                              ShapeSource::superellipsoid, ShapeSource::sand_grain};
+  const auto family = std::find_if(std::begin(kFamilies), std::end(kFamilies),
+                                   [&](ShapeSource f) { return name == shape_source_name(f); });
+  if (family != std::end(kFamilies)) {
+    shape.source = *family;
   } else {
     const std::filesystem::path path(name);
     // Relative to the scene file, as a user who keeps the scene beside its shapes expects.

@@ -45,11 +45,10 @@ void report_members(JsonWriter& j, const Pack& pack, const PackAnalysis& a) {
   // convex hull and decimation did to it (when the files were read: a run, not a saved pack).
   j.key("grain_types").begin_array();
   for (const GrainKind& kind : scene.grains) {
-    static const char* const kSources[] = {"icosphere", "ellipsoid", "superellipsoid", "sand_grain", "file"};
     j.begin_object();
     j.key("key").value(kind.key);
     j.key("type").value(kind.type);
-    j.key("shape").value(kSources[static_cast<int>(kind.shape.source)]);
+    j.key("shape").value(shape_source_name(kind.shape.source));
     if (kind.shape.source == ShapeSource::file) {
       j.key("file").value(kind.shape.file.string());
     } else {

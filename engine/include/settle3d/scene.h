@@ -132,6 +132,8 @@ std::uint32_t layer_of_kind(const Scene& scene, std::uint32_t kind);
 // The modes as scene files spell them ("stop", "wall", "periodic"; "support", "stop").
 const char* sides_mode_name(SidesMode mode);
 const char* floor_mode_name(FloorMode mode);
+// A shape source as grain.shape spells the families ("icosphere", ..., "sand_grain"; "file" for a path).
+const char* shape_source_name(ShapeSource source);
 
 // Reads and validates a scene file. Throws InputError ("FILE:LINE: key: what is wrong") on any
 // problem; nothing is simulated before the whole file has been checked.
