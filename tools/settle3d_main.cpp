@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -134,15 +135,20 @@ int cmd_run(const RunArgs& args) {
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  const s3d::ThreadLimit thread_limit(args.threads);  // settling and writing the files
   const s3d::Pack pack = s3d::run_scene(scene, options);
   if (progress) std::fprintf(stderr, "\n");
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
 
+  // The two viewer files are written while the pack is analysed and saved: each write ends in
+  // an fsync, time the others can use. get() passes on a failure.
+  auto obj = std::async(std::launch::async, [&] { s3d::write_obj(pack, out / "pack.obj"); });
+  auto vrml = std::async(std::launch::async, [&] { s3d::write_vrml(pack, out / "pack.wrl"); });
   const s3d::PackAnalysis analysis = s3d::analyze(pack);
   s3d::write_pack_file(pack, out / "pack.s3d");
-  s3d::write_obj(pack, out / "pack.obj");
-  s3d::write_vrml(pack, out / "pack.wrl");
+  obj.get();
+  vrml.get();
   s3d::write_report(pack, analysis, out / "report.json");
   if (!args.quiet) {
     std::cout << s3d::summary(pack, analysis);

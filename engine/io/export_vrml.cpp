@@ -1,4 +1,5 @@
 #include "atomic_file.h"
+#include "grain_text.h"
 #include "settle3d/exports.h"
 #include "text_format.h"
 
@@ -12,8 +13,8 @@ std::array<double, 3> type_colour(const std::string& type) {
 }
 
 void write_vrml(const Pack& pack, const std::filesystem::path& path) {
-  std::string out = "#VRML V2.0 utf8\n# settle3d pack, units mm, y up\n";
-  for (std::size_t g = 0; g < pack.grains.size(); ++g) {
+  const std::string text = format_grains(pack.grains.size(), "#VRML V2.0 utf8\n# settle3d pack, units mm, y up\n",
+                                        [&](std::string& out, std::size_t g) {
     const auto c = type_colour(pack.scene.grains[pack.grains[g].kind].type);
     out += "DEF grain_";
     append_number(out, static_cast<unsigned long long>(g));
@@ -43,8 +44,8 @@ void write_vrml(const Pack& pack, const std::filesystem::path& path) {
       out += "-1,\n";
     }
     out += "    ]\n  }\n}\n";
-  }
-  write_file_atomically(path, out);
+  });
+  write_file_atomically(path, text);
 }
 
 }  // namespace s3d

@@ -316,6 +316,17 @@ std::uint64_t foundation_grains(const Scene& scene, const Pack& pack) {
 
 }  // namespace
 
+struct ThreadLimit::Control {
+  explicit Control(int threads)
+      : control(tbb::global_control::max_allowed_parallelism,
+                static_cast<std::size_t>(threads > 0 ? threads : tbb::info::default_concurrency())) {}
+  tbb::global_control control;
+};
+
+ThreadLimit::ThreadLimit(int threads) : control_(std::make_unique<Control>(threads)) {}
+
+ThreadLimit::~ThreadLimit() = default;
+
 Pack run_scene(const Scene& input, const RunOptions& options) {
   const auto start = Clock::now();
   if (options.on && options.resume)

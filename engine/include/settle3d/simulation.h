@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -31,6 +32,21 @@ const char* kernel_variant_name(KernelVariant v);
 bool kernel_variant_supported(KernelVariant v);
 // The variant of that name, or nothing for a name no variant has.
 std::optional<KernelVariant> kernel_variant_named(const std::string& name);
+
+// At most `threads` worker threads (0: all cores) for every parallel stage of the engine
+// (settling, analysis, exports) while it lives: `settle3d run --threads N` holds one for the whole
+// command, so N also bounds writing the pack's files.
+class ThreadLimit {
+ public:
+  explicit ThreadLimit(int threads);
+  ~ThreadLimit();
+  ThreadLimit(const ThreadLimit&) = delete;
+  ThreadLimit& operator=(const ThreadLimit&) = delete;
+
+ private:
+  struct Control;
+  std::unique_ptr<Control> control_;
+};
 
 struct RunOptions {
   std::optional<std::uint64_t> seed;        // overrides [run] seed
