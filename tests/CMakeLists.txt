@@ -15,6 +15,7 @@ settle3d_test(kernel_tests
   kernels/vertical_kernels_test.cpp
   kernels/rotation_kernels_test.cpp
   kernels/tet_quality_test.cpp
+  kernels/fast_atan2_test.cpp
 )
 
 # The engine's tests see the layers' internal headers (they link the libraries themselves).

@@ -33,8 +33,10 @@ inline double centred_angle(double d) {
   return d;
 }
 
-// Arc spanned by n angles of a feature that does not surround the axis (span < pi).
-inline AngularArc arc_of(const double* phi, int n) {
+// Arc spanned by n angles of a feature that does not surround the axis (span < pi). Angles known
+// to within `error` (kern::atan2_approx) give the arc widened by that on each side, which holds
+// the arc of the exact angles.
+inline AngularArc arc_of(const double* phi, int n, double error = 0.0) {
   AngularArc a;
   double lo = 0.0, hi = 0.0;
   for (int i = 1; i < n; ++i) {
@@ -42,13 +44,13 @@ inline AngularArc arc_of(const double* phi, int n) {
     lo = std::min(lo, d);
     hi = std::max(hi, d);
   }
-  a.lo = phi[0] + lo;
-  a.span = hi - lo;
+  a.lo = phi[0] + lo - error;
+  a.span = hi - lo + 2.0 * error;
   a.full = !(a.span < std::numbers::pi);
   return a;
 }
 
-inline AngularArc point_arc(double phi) { return {phi, 0.0, false}; }
+inline AngularArc point_arc(double phi, double error = 0.0) { return {phi - error, 2.0 * error, false}; }
 
 // Smallest theta >= 0 for which the moving arc, turned by theta (positive sense), meets the fixed
 // arc; 0 when they overlap now or either is full.

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "angular_arc.h"
+#include "kernels/fast_atan2.h"
 #include "kernels/rotation_batch.h"
 #include "kernels/rotation_contact.h"
 #include "kernels/tolerances.h"
@@ -27,17 +28,24 @@ void radial_extent(Vec3 a, Vec3 b, double ra, double rb, double& lo, double& hi)
 }
 
 // Arcs of a triangle and a segment about the axis, from their corners' angles.
+// The angles about the axis are kern::atan2_approx's, so every arc is widened by its error bound.
+using kern::kAtan2ApproxError;
+
 AngularArc triangle_arc(const Triangle& t, const std::vector<double>& rad, const std::vector<double>& phi,
                         double near_axis) {
   if (rad[t.v[0]] < near_axis || rad[t.v[1]] < near_axis || rad[t.v[2]] < near_axis) return {};
   const double p[3] = {phi[t.v[0]], phi[t.v[1]], phi[t.v[2]]};
-  return arc_of(p, 3);  // corners spread over half a turn or more: full (may surround the axis)
+  return arc_of(p, 3, kAtan2ApproxError);  // corners spread over half a turn or more: full (may surround the axis)
 }
 
 AngularArc segment_arc(double phi0, double phi1, double closest, double near_axis) {
   if (closest < near_axis) return {};
   const double p[2] = {phi0, phi1};
-  return arc_of(p, 2);
+  return arc_of(p, 2, kAtan2ApproxError);
+}
+
+AngularArc vertex_arc(double phi, double rad, double near_axis) {
+  return rad < near_axis ? AngularArc{} : point_arc(phi, kAtan2ApproxError);
 }
 
 using kern::kArcSlack;
@@ -107,7 +115,7 @@ void RotationSweep::prepare_moving(const FallingGrain& grain, const RotationAxis
   for (std::size_t i = 0; i < mv_.size(); ++i) {
     mv_[i] = f.to(grain.vertex(static_cast<std::uint32_t>(i)));
     mrad_[i] = radius(mv_[i]);
-    mphi_[i] = std::atan2(mv_[i].y, mv_[i].x);
+    mphi_[i] = kern::atan2_approx(mv_[i].y, mv_[i].x);
     reach_ = std::max(reach_, kern::norm(mv_[i]));
   }
   lead_tri_.clear();
@@ -154,7 +162,7 @@ void RotationSweep::prepare_moving(const FallingGrain& grain, const RotationAxis
   for (std::uint32_t i = 0; i < lead_vertex_.size(); ++i) {
     const std::uint32_t v = lead_vertex_[i];
     const double z = mv_[v].z;
-    vertex_index_.add(i, z, z, mrad_[v], mrad_[v], mrad_[v] < near_axis_ ? AngularArc{} : point_arc(mphi_[v]));
+    vertex_index_.add(i, z, z, mrad_[v], mrad_[v], vertex_arc(mphi_[v], mrad_[v], near_axis_));
   }
   vertex_index_.build();
   tri_index_.clear();
@@ -294,7 +302,7 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
       ready_[i] = stamp_;
       sv_[i] = f.to(gv.vertex(i) + o);
       srad_[i] = radius(sv_[i]);
-      sphi_[i] = std::atan2(sv_[i].y, sv_[i].x);
+      sphi_[i] = kern::atan2_approx(sv_[i].y, sv_[i].x);
     }
   };
   auto make_room = [&](auto& block) {
@@ -346,7 +354,7 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
           vertex_stamp_[sv] = stamp_;
           const Vec3 q = sv_[sv];
           if (q.z >= mz_.lo - tol && q.z <= mz_.hi + tol && srad_[sv] <= mrho_.hi + tol) {
-            const AngularArc q_arc = srad_[sv] < near_axis_ ? AngularArc{} : point_arc(sphi_[sv]);
+            const AngularArc q_arc = vertex_arc(sphi_[sv], srad_[sv], near_axis_);
             tri_index_.visit({q.z, q.z, srad_[sv], srad_[sv], q_arc}, tol, best + kArcSlack, [&](std::uint32_t i) {
               const Triangle& m = moving_topology_->triangles[lead_tri_[i].id];
               make_room(triangle_point_);
