@@ -6,6 +6,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "kernels/periodic_images.h"
 
@@ -52,10 +53,32 @@ bool SpeculativeScheduler::conflicts(const Slot& slot) const {
   return false;
 }
 
+// Would `later` probably meet `earlier`, which is in flight ahead of it? Their drop points are
+// close: nearer horizontally (periodic images included) than kLikelyReach x the sum of their
+// bounding radii, room for both to roll a little. Only a guess for choosing what to settle
+// next; commit's conflict test decides.
+bool SpeculativeScheduler::likely_meet(const Slot& later, const Slot& earlier) const {
+  const double reach = kLikelyReach * (later.spec.prototype.bounding_radius + earlier.spec.prototype.bounding_radius);
+  double dx = std::fabs(later.spec.x - earlier.spec.x), dz = std::fabs(later.spec.z - earlier.spec.z);
+  if (periodic_) {
+    dx = std::min(dx, box_size_.x - dx);
+    dz = std::min(dz, box_size_.z - dz);
+  }
+  return dx * dx + dz * dz < reach * reach;
+}
+
+// The next grain to settle: the first pending one that will probably not land on a grain ahead of
+// it that is still in flight (settled now it would most likely be settled again once that one
+// commits), else the first pending one. The front grain depends on nothing in flight, so a grain
+// sent back by a conflict is always taken first.
 Slot* SpeculativeScheduler::first_pending() {
-  for (Slot& s : flight_)
-    if (s.state == Slot::State::pending) return &s;
-  return nullptr;
+  Slot* first = nullptr;
+  for (auto it = flight_.begin(); it != flight_.end(); ++it) {
+    if (it->state != Slot::State::pending) continue;
+    if (!first) first = &*it;
+    if (std::none_of(flight_.begin(), it, [&](const Slot& earlier) { return likely_meet(*it, earlier); })) return &*it;
+  }
+  return first;
 }
 
 // With the lock held: commit what is ready at the front, resize and refill the window, run due

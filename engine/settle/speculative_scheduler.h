@@ -11,7 +11,9 @@
 //
 // There is no barrier between rounds: a worker that finishes a grain commits whatever is ready at
 // the front of the window, refills the window and takes the next grain that needs settling, so a
-// slow grain holds up the commits behind it but not the work. The window adapts: it shrinks by
+// slow grain holds up the commits behind it but not the work. Of the grains that need settling
+// it takes the first whose drop point is not close to that of a grain ahead of it still in
+// flight (one that would probably land on the other and be settled again), else the first. The window adapts: it shrinks by
 // the thread count on a conflict and grows by it after a window's worth of grains committed
 // without one (a wide box of small grains keeps it wide, a narrow one of large grains small).
 // With one thread the window is one grain: plain sequential settling.
@@ -88,7 +90,13 @@ class SpeculativeScheduler {
   void work(SettlingClient& client, int worker);
   void advance(SettlingClient& client);
   bool conflicts(const Slot& slot) const;
+  bool likely_meet(const Slot& later, const Slot& earlier) const;
   Slot* first_pending();
+
+  // Tuned on medium sand at refinement 2 (431 grains), the 0.063-0.63 mm tr model and 1000
+  // near-spheres, 2 threads: resettled 94 -> 93, 198 -> 31, 38 -> 4 against always taking the
+  // first pending grain; 1.5 and 2 were close, 6 is no better than none (docs/performance.md).
+  static constexpr double kLikelyReach = 3.0;
 
   const int threads_;
   const SettledStore& store_;
