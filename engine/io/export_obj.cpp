@@ -16,7 +16,7 @@ void write_obj(const Pack& pack, const std::filesystem::path& path) {
   // OBJ indices count vertices from 1 over the whole file: where each grain's start.
   std::vector<unsigned long long> base(pack.grains.size() + 1, 1);
   for (std::size_t g = 0; g < pack.grains.size(); ++g) base[g + 1] = base[g] + pack.vertex_count(g);
-  const std::string text = format_grains(pack.grains.size(), std::move(header), [&](std::string& out, std::size_t g) {
+  const std::vector<std::string> text = format_grains(pack.grains.size(), std::move(header), [&](std::string& out, std::size_t g) {
     out += "o grain_";
     append_number(out, static_cast<unsigned long long>(g));
     out += '\n';

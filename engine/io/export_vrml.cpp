@@ -13,7 +13,7 @@ std::array<double, 3> type_colour(const std::string& type) {
 }
 
 void write_vrml(const Pack& pack, const std::filesystem::path& path) {
-  const std::string text = format_grains(pack.grains.size(), "#VRML V2.0 utf8\n# settle3d pack, units mm, y up\n",
+  const std::vector<std::string> text = format_grains(pack.grains.size(), "#VRML V2.0 utf8\n# settle3d pack, units mm, y up\n",
                                         [&](std::string& out, std::size_t g) {
     const auto c = type_colour(pack.scene.grains[pack.grains[g].kind].type);
     out += "DEF grain_";
