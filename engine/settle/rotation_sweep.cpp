@@ -27,6 +27,14 @@ void radial_extent(Vec3 a, Vec3 b, double ra, double rb, double& lo, double& hi)
   hi = std::max({closest, ra, rb});
 }
 
+// A lower bound on the distance of a triangle from the z axis: that of its xy bounding box from
+// the origin (0 when the box holds it). Every point of the triangle lies in the box.
+double triangle_min_radius(Vec3 a, Vec3 b, Vec3 c) {
+  const double dx = std::max({0.0, std::min({a.x, b.x, c.x}), -std::max({a.x, b.x, c.x})});
+  const double dy = std::max({0.0, std::min({a.y, b.y, c.y}), -std::max({a.y, b.y, c.y})});
+  return std::sqrt(dx * dx + dy * dy);
+}
+
 // Arcs of a triangle and a segment about the axis, from their corners' angles.
 // The angles about the axis are kern::atan2_approx's, so every arc is widened by its error bound.
 using kern::kAtan2ApproxError;
@@ -168,9 +176,11 @@ void RotationSweep::prepare_moving(const FallingGrain& grain, const RotationAxis
   tri_index_.clear();
   for (std::uint32_t i = 0; i < lead_tri_.size(); ++i) {
     const Triangle& tri = topo.triangles[lead_tri_[i].id];
-    // Radially from the axis (a lower bound) to the farthest corner (radius is convex).
+    // Radially from its xy box's distance from the axis (a lower bound) to the farthest corner
+    // (radius is convex).
     const double rhi = std::max({mrad_[tri.v[0]], mrad_[tri.v[1]], mrad_[tri.v[2]]});
-    tri_index_.add(i, lead_tri_[i].zlo, lead_tri_[i].zhi, 0.0, rhi, lead_tri_[i].arc);
+    const double rlo = triangle_min_radius(mv_[tri.v[0]], mv_[tri.v[1]], mv_[tri.v[2]]);
+    tri_index_.add(i, lead_tri_[i].zlo, lead_tri_[i].zhi, rlo, rhi, lead_tri_[i].arc);
   }
   tri_index_.build();
   edge_index_.clear();
@@ -339,8 +349,8 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
       const double tri_rho = std::max({srad_[tri.v[0]], srad_[tri.v[1]], srad_[tri.v[2]]});
       const AngularArc tri_arc = triangle_arc(tri, srad_, sphi_, near_axis_);
       // Moving vertices against this face: in its axial range, not farther from the axis than
-      // its farthest corner, on an arc that reaches it.
-      vertex_index_.visit({tz.lo, tz.hi, 0.0, tri_rho, tri_arc}, tol, best + kArcSlack, [&](std::uint32_t i) {
+      // its farthest corner nor nearer than its xy box, on an arc that reaches it.
+      vertex_index_.visit({tz.lo, tz.hi, triangle_min_radius(a, b, d), tri_rho, tri_arc}, tol, best + kArcSlack, [&](std::uint32_t i) {
         const std::uint32_t v = lead_vertex_[i];
         make_room(point_triangle_);
         point_triangle_.push(mv_[v], a, b, d);
