@@ -57,6 +57,11 @@ AngularArc vertex_arc(double phi, double rad, double near_axis) {
 }
 
 using kern::kArcSlack;
+// Pairs gathered from a patch are evaluated once this many wait, so that a contact found lowers
+// the best angle, and with it what later patches gather, before the blocks are full. Callgrind,
+// 1 thread, against flushing only full blocks: -0.6 % (fm tr), -1.0 % (medium sand r2), -1.4 %
+// (near-spheres r3); 8 and 64 saved less, 1 cost more.
+constexpr std::size_t kEarlyFlush = 24;
 using kern::kBoundSlackRel;
 
 double box_distance(const Aabb& a, const Aabb& b) {
@@ -396,6 +401,7 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
         }
       }
     }
+    if (point_triangle_.size + triangle_point_.size + edge_edge_.size >= kEarlyFlush) flush(best, found);
   }
   flush(best, found);
 }
