@@ -230,6 +230,9 @@ void RotationSweep::sweep_planes(double& best, bool& found, SweepResult& result)
   auto plane = [&](Vec3 n, double c, ContactKind kind, std::uint32_t other) {
     const Vec3 nf = frame_.dir(n);
     const double cf = c - kern::dot(n, frame_.origin);
+    // Every vertex stays within reach_ of the pivot: a plane farther than that (and the
+    // tolerance) cannot be met, the usual case for the side walls.
+    if (std::fabs(cf) > reach_ + tol_) return;
     for (std::uint32_t v : lead_vertex_) {
       const kern::RotationHit h = kern::rotation_point_plane(mv_[v], nf, cf, 1.0, best);
       if (h.angle < best || (!found && h.angle <= best)) {
