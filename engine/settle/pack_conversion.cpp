@@ -128,7 +128,7 @@ void resume_from(const Pack& pack, SettledStore& store, FiniteVolumeGrid& grid, 
     }
     const SettledGrain rec = settled_grain(pack.grains[g], bounds);
     const std::uint32_t id = store.add(rec, topology_of[pack.grains[g].shape], verts);
-    grid.insert(id, rec.cg);
+    grid.insert(id, rec.cg, rec.bounding_radius);
   }
 }
 

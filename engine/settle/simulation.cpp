@@ -81,11 +81,11 @@ class Run final : public SettlingClient {
         process_scenes_(process_scenes(scene, layer_process_)),
         grain_cap_(foundation_grains + scene.max_grains),
         store_(library_.topologies, grain_cap_),
-        // Cells one largest grain across; the grid reaches a few grains above the box top, where
-        // the last grains of a full box settle.
+        // Cells one largest grain across, and finer levels down to the smallest grain; the grid
+        // reaches a few grains above the box top, where the last grains of a full box settle.
         grid_(origin_, size_, size_.y + 4.0 * library_.largest_diameter,
               std::max(library_.largest_diameter, 1e-3 * std::max(size_.x, size_.z)),
-              scene.sides == SidesMode::periodic, store_.capacity()),
+              scene.sides == SidesMode::periodic, store_.capacity(), library_.smallest_sieve),
         rays_(store_, origin_),
         periodic_(scene.sides == SidesMode::periodic),
         layer_(scene.first_own_layer) {
@@ -216,7 +216,7 @@ class Run final : public SettlingClient {
     grain.world_vertices(world_);
     const SettledGrain rec = settled_record(spec, grain, world_, path.translations + path.rotations);
     const std::uint32_t id = store_.add(rec, spec.prototype.topology, world_);
-    grid_.insert(id, rec.cg);
+    grid_.insert(id, rec.cg, rec.bounding_radius);
 
     // A layer is full when full_after grains in a row settle entirely above its top (the last
     // layer's top is the box top); then the next layer begins with the next grain.

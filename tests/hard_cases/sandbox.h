@@ -115,7 +115,7 @@ class Sandbox {
     rec.orientation = g.orientation();
     for (const Vec3& v : world) rec.bounds.grow(v);
     const std::uint32_t id = store_.add(rec, s.prototype.topology, world);
-    grid_.insert(id, rec.cg);
+    grid_.insert(id, rec.cg, rec.bounding_radius);
     rays_.update();
   }
 
