@@ -35,8 +35,8 @@ double triangle_min_radius(Vec3 a, Vec3 b, Vec3 c) {
   return std::sqrt(dx * dx + dy * dy);
 }
 
-// Arcs of a triangle and a segment about the axis, from their corners' angles.
-// The angles about the axis are kern::atan2_approx's, so every arc is widened by its error bound.
+// Arcs of a triangle, a segment and a vertex about the axis, from their corners' angles. The
+// angles are kern::atan2_approx's, so every arc is widened by its error bound.
 using kern::kAtan2ApproxError;
 
 AngularArc triangle_arc(const Triangle& t, const std::vector<double>& rad, const std::vector<double>& phi,
@@ -57,12 +57,13 @@ AngularArc vertex_arc(double phi, double rad, double near_axis) {
 }
 
 using kern::kArcSlack;
+using kern::kBoundSlackRel;
+
 // Pairs gathered from a patch are evaluated once this many wait, so that a contact found lowers
 // the best angle, and with it what later patches gather, before the blocks are full. Callgrind,
 // 1 thread, against flushing only full blocks: -0.6 % (fm tr), -1.0 % (medium sand r2), -1.4 %
 // (near-spheres r3); 8 and 64 saved less, 1 cost more.
 constexpr std::size_t kEarlyFlush = 24;
-using kern::kBoundSlackRel;
 
 double box_distance(const Aabb& a, const Aabb& b) {
   const double dx = std::max({0.0, a.lo.x - b.hi.x, b.lo.x - a.hi.x});

@@ -343,7 +343,7 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
     scene = stack_scenes(scene_from_sources(options.resume->scene.foundation, options.on_name), scene, options.on_name);
   }
   const int threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
-  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
+  const ThreadLimit parallelism(threads);
 
   const Pack* below = options.on ? options.on : options.resume;
   Run run(scene, options, threads, below ? foundation_grains(scene, *below) : 0);

@@ -71,7 +71,7 @@ bool SpeculativeScheduler::likely_meet(const Slot& later, const Slot& earlier) c
 // it that is still in flight (settled now it would most likely be settled again once that one
 // commits), else the first pending one. The front grain depends on nothing in flight, so a grain
 // sent back by a conflict is always taken first.
-Slot* SpeculativeScheduler::first_pending() {
+Slot* SpeculativeScheduler::next_to_settle() {
   Slot* first = nullptr;
   for (auto it = flight_.begin(); it != flight_.end(); ++it) {
     if (it->state != Slot::State::pending) continue;
@@ -121,7 +121,7 @@ void SpeculativeScheduler::work(SettlingClient& client, int worker) {
   for (;;) {
     advance(client);
     if (over_ && running_ == 0) break;
-    Slot* slot = over_ || draining_ || changing_layer_ ? nullptr : first_pending();
+    Slot* slot = over_ || draining_ || changing_layer_ ? nullptr : next_to_settle();
     if (!slot) {
       changed_.wait(lock);
       continue;

@@ -91,7 +91,7 @@ class SpeculativeScheduler {
   void advance(SettlingClient& client);
   bool conflicts(const Slot& slot) const;
   bool likely_meet(const Slot& later, const Slot& earlier) const;
-  Slot* first_pending();
+  Slot* next_to_settle();
 
   // Tuned on medium sand at refinement 2 (431 grains), the 0.063-0.63 mm tr model and 1000
   // near-spheres, 2 threads: resettled 94 -> 93, 198 -> 31, 38 -> 4 against always taking the
