@@ -61,6 +61,7 @@ struct RunArgs {
   bool quiet = false;
   std::int64_t trace_grain = -1;
   std::string kernels = "batched";
+  bool ray_bound = false;
 };
 
 int cmd_run(const RunArgs& args) {
@@ -118,6 +119,7 @@ int cmd_run(const RunArgs& args) {
   if (const auto v = s3d::kernel_variant_named(args.kernels)) options.kernels = *v;  // CLI11 checked the name
   if (!s3d::kernel_variant_supported(options.kernels))
     throw s3d::InputError("run: --kernels " + args.kernels + ": this CPU has no AVX2 (use batched or batched-sse2)");
+  options.use_ray_bound = args.ray_bound;
   if (args.trace_grain >= 0) {
     options.trace_grain = static_cast<std::uint64_t>(args.trace_grain);
     options.trace = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
@@ -503,6 +505,9 @@ int main(int argc, char** argv) {
                   "pack with each")
       ->check(CLI::IsMember({"batched", "batched-sse2", "batched-avx2", "reference"}))
       ->capture_default_str();
+  run->add_flag("--ray-bound", run_args.ray_bound,
+                "bound each vertical drop by Embree rays cast down before the kernels run (the same pack; "
+                "off by default: it cost time at refinements 1-3 on the development machine, docs/performance.md)");
   run->add_option("--trace-grain", run_args.trace_grain,
                   "print every move of grain N (by drop order, from 0) and each jammed or capped grain")
       ->check(CLI::NonNegativeNumber);

@@ -86,13 +86,14 @@ class Run final : public SettlingClient {
         grid_(origin_, size_, size_.y + 4.0 * library_.largest_diameter,
               std::max(library_.largest_diameter, 1e-3 * std::max(size_.x, size_.z)),
               scene.sides == SidesMode::periodic, store_.capacity(), library_.smallest_sieve),
-        rays_(store_, origin_),
         periodic_(scene.sides == SidesMode::periodic),
         layer_(scene.first_own_layer) {
+    // The Embree scene is only made when the ray bound is asked for (RunOptions::use_ray_bound).
+    if (options.use_ray_bound) rays_.emplace(store_, origin_);
     stream_.emplace(scene_, library_, layer_, 0);
     for (int w = 0; w < threads; ++w)
       workers_.push_back(std::make_unique<Worker>(process_scenes_, store_, grid_,
-                                                  options.use_ray_bound ? &rays_ : nullptr, origin_.y,
+                                                  rays_ ? &*rays_ : nullptr, origin_.y,
                                                   options.trace_grain, options.kernels));
   }
 
@@ -119,7 +120,7 @@ class Run final : public SettlingClient {
   // A saved pack's grains into the store and grid, its counters, the stream index after it.
   void take_grains_of(const Pack& pack) {
     resume_from(pack, store_, grid_, options_.on_name);
-    rays_.update();
+    if (rays_) rays_->update();
     stats_ = pack.stats;
     stats_.stop_reason.clear();
     processed_ = pack.stats.grains_generated;
@@ -247,8 +248,8 @@ class Run final : public SettlingClient {
   bool interrupted() const { return interrupted_; }
 
   // The ray index is rebuilt with no grain in flight (readers must not see it half built).
-  bool maintenance_due() const override { return options_.use_ray_bound && rays_.update_due(); }
-  void maintain() override { rays_.update(); }
+  bool maintenance_due() const override { return rays_ && rays_->update_due(); }
+  void maintain() override { rays_->update(); }
 
   void progress() override {
     if (!options_.progress) return;
@@ -268,7 +269,7 @@ class Run final : public SettlingClient {
   const std::uint64_t grain_cap_;
   SettledStore store_;
   FiniteVolumeGrid grid_;
-  RayIndex rays_;
+  std::optional<RayIndex> rays_;  // with RunOptions::use_ray_bound only
   const bool periodic_;
   std::uint32_t layer_;                // the layer being deposited
   std::optional<GrainStream> stream_;  // its grains

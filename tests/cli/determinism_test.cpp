@@ -83,8 +83,8 @@ TEST(Determinism, PeriodicRotationPackIdenticalWithOneAndTwoThreads) {
 }
 
 // One golden hash per scene (pack_hash in report.json: the grains' records and vertices), the
-// same for 1, 2, 3 and 7 threads and every kernel variant. The hashes are those of the packs that
-// commit 1086245 built (before the batched rotation path and the barrier-free scheduler), so
+// same for 1, 2, 3 and 7 threads, every kernel variant and with the Embree ray bound on (it only
+// prunes). The hashes are those of the packs that commit 1086245 built (before the batched rotation path and the barrier-free scheduler), so
 // they also prove that the speed work changed no pack. A change to the physics changes them on
 // purpose; then they are updated with the reason in the commit. (They hold for Debian 12's libm:
 // another libm may round atan2 or acos differently.)
@@ -108,7 +108,8 @@ TEST(Determinism, GoldenPackHashAcrossThreadsAndKernelVariants) {
       {"quartz_medium_trs.toml", "--seed 5", "2cee9ae94780578a", "\n[boundaries]\nsides = \"periodic\"\n"},
   };
   std::vector<std::string> variants = {"--threads 1", "--threads 2", "--threads 3", "--threads 7",
-                                       "--threads 2 --kernels reference", "--threads 3 --kernels batched-sse2"};
+                                       "--threads 2 --kernels reference", "--threads 3 --kernels batched-sse2",
+                                       "--threads 2 --ray-bound"};
   if (s3d::kern::cpu_has_avx2()) variants.push_back("--threads 2 --kernels batched-avx2");
   for (const Golden& g : cases) {
     ScratchDir dir(std::string("golden_") + g.scene);

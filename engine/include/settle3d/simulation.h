@@ -52,7 +52,10 @@ struct RunOptions {
   std::optional<std::uint64_t> seed;        // overrides [run] seed
   std::optional<std::uint64_t> max_grains;  // overrides [run] max_grains
   int threads = 0;                          // 0: all cores
-  bool use_ray_bound = true;                // Embree preselection (off only for benchmarks)
+  // Embree preselection for the vertical drop: rays cast down from the falling grain bound its
+  // drop before the kernels run. The same pack either way; off by default, since on the 2-core
+  // development machine it cost time at refinements 1-3 (docs/performance.md, "Preselection").
+  bool use_ray_bound = false;
   KernelVariant kernels = KernelVariant::batched;
   // Diagnostics: every move of the grain with this stream index, and a line for each grain that
   // is jammed or stopped by the step cap, as lines of text (no newline) to `trace`, in stream
