@@ -64,6 +64,7 @@ settle3d_test(pack_tests
   pack/translation_pack_test.cpp
   pack/rotation_pack_test.cpp
   pack/mixed_shapes_pack_test.cpp
+  pack/sweep_first_try_test.cpp
 )
 target_compile_definitions(pack_tests PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 

@@ -145,6 +145,7 @@ void report_members(JsonWriter& j, const Pack& pack, const PackAnalysis& a) {
   j.key("sweeps").value(ull(st.sweeps));
   j.key("sweep_pairs").value(ull(st.sweep_pairs));
   j.key("sweep_exact_pairs").value(ull(st.sweep_exact_pairs));
+  j.key("sweep_second_tries").value(ull(st.sweep_second_tries));
   j.key("contact_searches").value(ull(st.contact_searches));
   j.key("contact_pairs").value(ull(st.contact_pairs));
   j.key("contact_exact_pairs").value(ull(st.contact_exact_pairs));

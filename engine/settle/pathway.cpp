@@ -77,11 +77,11 @@ void turn_grain(FallingGrain& grain, const RotationAxis& axis, double angle) {
 }
 
 Pathway::Pathway(const Scene& scene, GridView& view, VerticalDrop& drop,
-                 std::optional<std::uint64_t> trace_grain, KernelVariant kernels)
+                 std::optional<std::uint64_t> trace_grain, KernelVariant kernels, bool sweep_first_try)
     : scene_(scene), boundary_(Boundary::of(scene)), drop_(drop), trace_grain_(trace_grain) {
   if (scene.rotation) {
     finder_.emplace(view, boundary_, kernels);
-    sweep_.emplace(view, boundary_, kernels);
+    sweep_.emplace(view, boundary_, kernels, sweep_first_try);
   }
 }
 

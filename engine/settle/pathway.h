@@ -50,7 +50,8 @@ class Pathway {
  public:
   // trace_grain: stream index of a grain whose every move is described in the trace (set_trace).
   Pathway(const Scene& scene, GridView& view, VerticalDrop& drop,
-          std::optional<std::uint64_t> trace_grain = std::nullopt, KernelVariant kernels = KernelVariant::batched);
+          std::optional<std::uint64_t> trace_grain = std::nullopt, KernelVariant kernels = KernelVariant::batched,
+          bool sweep_first_try = true);
 
   PathwayResult run(FallingGrain& grain);
 

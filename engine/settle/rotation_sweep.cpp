@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "angular_arc.h"
 #include "kernels/fast_atan2.h"
@@ -79,8 +80,13 @@ double point_box_distance(Vec3 p, const Aabb& b) {
 
 }  // namespace
 
-RotationSweep::RotationSweep(GridView& view, const Boundary& boundary, KernelVariant kernels)
-    : view_(view), store_(view.store()), boundary_(boundary), batched_(is_batched(kernels)), isa_(isa_of(kernels)) {
+RotationSweep::RotationSweep(GridView& view, const Boundary& boundary, KernelVariant kernels, bool first_try)
+    : view_(view),
+      store_(view.store()),
+      boundary_(boundary),
+      batched_(is_batched(kernels)),
+      isa_(isa_of(kernels)),
+      first_try_(first_try) {
   for (AxialIndex* index : {&vertex_index_, &tri_index_, &edge_index_}) index->set_isa(isa_);
   // The moving grain's topology is one of the store's, so its largest counts cover both sides.
   vertex_stamp_.assign(store_.max_vertices(), 0);
@@ -92,15 +98,16 @@ RotationSweep::RotationSweep(GridView& view, const Boundary& boundary, KernelVar
 // A fresh mark for the "already seen" stamps; all are cleared once every 2^32 uses.
 std::uint32_t RotationSweep::next_stamp() {
   if (++stamp_ == 0) {
-    for (auto* v : {&vertex_stamp_, &edge_stamp_, &mvertex_stamp_, &medge_stamp_, &ready_})
+    for (auto* v : {&vertex_stamp_, &edge_stamp_, &mvertex_stamp_, &medge_stamp_, &ready_, &mphi_stamp_})
       std::fill(v->begin(), v->end(), 0);
     stamp_ = 1;
   }
   return stamp_;
 }
 
-// Stage 1: frame of eq. 7/8 (origin at the pivot, z along the axis, x towards the CG), the moving
-// grain in it, and its leading features.
+// Stage 1a: frame of eq. 7/8 (origin at the pivot, z along the axis, x towards the CG), the moving
+// grain's vertices in it, and which of its faces lead; the leading vertices' extents, which bound
+// the angle at which a settled grain can be met (bound_to).
 void RotationSweep::prepare_moving(const FallingGrain& grain, const RotationAxis& axis) {
   const Topology& topo = grain.topology();
   moving_topology_ = &topo;
@@ -125,17 +132,17 @@ void RotationSweep::prepare_moving(const FallingGrain& grain, const RotationAxis
   mv_.resize(grain.offsets().size());
   mrad_.resize(mv_.size());
   mphi_.resize(mv_.size());
+  if (mphi_stamp_.size() < mv_.size()) mphi_stamp_.resize(mv_.size(), 0);
   reach_ = 0.0;
   for (std::size_t i = 0; i < mv_.size(); ++i) {
     mv_[i] = f.to(grain.vertex(static_cast<std::uint32_t>(i)));
     mrad_[i] = radius(mv_[i]);
-    mphi_[i] = kern::atan2_approx(mv_[i].y, mv_[i].x);
     reach_ = std::max(reach_, kern::norm(mv_[i]));
   }
-  lead_tri_.clear();
-  lead_vertex_.clear();
-  lead_edge_.clear();
+  leading_.clear();
+  lead_vertex_all_.clear();
   const std::uint32_t moving_stamp = next_stamp();
+  mphi_stamp_value_ = moving_stamp;  // angles about the axis are taken when a vertex is indexed
   mz_ = Extent{};
   mrho_ = Extent{};
   lead_box_ = Aabb{};
@@ -146,32 +153,93 @@ void RotationSweep::prepare_moving(const FallingGrain& grain, const RotationAxis
     double lead = -std::numeric_limits<double>::infinity();
     for (std::uint32_t k : tri.v) lead = std::max(lead, -mv_[k].y * n.x + mv_[k].x * n.y);
     if (!(lead > -tol_)) continue;
-    lead_tri_.push_back({t, std::min({mv_[tri.v[0]].z, mv_[tri.v[1]].z, mv_[tri.v[2]].z}),
-                         std::max({mv_[tri.v[0]].z, mv_[tri.v[1]].z, mv_[tri.v[2]].z}),
-                         triangle_arc(tri, mrad_, mphi_, near_axis_)});
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t v = tri.v[k];
-      if (mvertex_stamp_[v] != moving_stamp) {
-        mvertex_stamp_[v] = moving_stamp;
-        lead_vertex_.push_back(v);
-        mz_.grow(mv_[v].z);
-        mrho_.grow(mrad_[v]);
-        lead_box_.grow(grain.vertex(v));
-        lead_radius_ = std::max(lead_radius_, kern::norm(grain.offsets()[v]));
-      }
-      const std::uint32_t e = topo.triangle_edges[t][k];
-      if (medge_stamp_[e] != moving_stamp) {
-        medge_stamp_[e] = moving_stamp;
-        const Edge& edge = topo.edges[e];
-        const Vec3 a = mv_[edge.v[0]], b = mv_[edge.v[1]];
-        double rlo, rhi;
-        radial_extent(a, b, mrad_[edge.v[0]], mrad_[edge.v[1]], rlo, rhi);
-        lead_edge_.push_back({edge.v[0], edge.v[1], std::min(a.z, b.z), std::max(a.z, b.z), rlo, rhi,
-                              segment_arc(mphi_[edge.v[0]], mphi_[edge.v[1]], rlo, near_axis_)});
-      }
+    leading_.push_back(t);
+    for (std::uint32_t v : tri.v) {
+      if (mvertex_stamp_[v] == moving_stamp) continue;
+      mvertex_stamp_[v] = moving_stamp;
+      lead_vertex_all_.push_back(v);
+      mz_.grow(mv_[v].z);
+      mrho_.grow(mrad_[v]);
+      lead_box_.grow(grain.vertex(v));
+      lead_radius_ = std::max(lead_radius_, kern::norm(grain.offsets()[v]));
     }
   }
   mrho_.lo = 0.0;  // faces between leading vertices come closer to the axis than their corners
+  bound_slack_ = kBoundSlackRel * (reach_ + 2.0 * store_.largest_radius()) + tol_;
+}
+
+// Can a patch of the moving grain (its leading faces' box and largest radius about the axis)
+// meet a ranked settled grain by `limit`? The bound of bound_to, per patch.
+bool RotationSweep::patch_can_meet(const Aabb& box, double rho, double limit) const {
+  if (!(rho > 0.0)) return true;
+  for (const Ranked& r : ranked_) {
+    if (r.bound > limit) break;
+    if (std::max(0.0, box_distance(box, r.box) - bound_slack_) / rho <= limit) return true;
+  }
+  return false;
+}
+
+// Stage 1b: the leading faces' vertices and edges with their axial, radial and angular extents,
+// indexed along the axis; with a finite `limit`, only those of the moving patches that can meet a
+// ranked grain by that angle (every contact below it is among their pairs).
+void RotationSweep::index_leading(const FallingGrain& grain, double limit) {
+  const Topology& topo = *moving_topology_;
+  lead_tri_.clear();
+  lead_vertex_.clear();
+  lead_edge_.clear();
+  const std::uint32_t per = triangles_per_patch(topo.triangles.size());
+  const std::uint32_t moving_stamp = next_stamp();
+  auto angle_of = [&](std::uint32_t v) {
+    if (mphi_stamp_[v] != mphi_stamp_value_) {
+      mphi_stamp_[v] = mphi_stamp_value_;
+      mphi_[v] = kern::atan2_approx(mv_[v].y, mv_[v].x);
+    }
+  };
+  for (std::size_t first = 0; first < leading_.size();) {
+    // The leading faces of one moving patch: leading_[first, last).
+    const std::uint32_t patch = leading_[first] / per;
+    std::size_t last = first;
+    while (last < leading_.size() && leading_[last] / per == patch) ++last;
+    if (std::isfinite(limit)) {
+      Aabb box;
+      double rho = 0.0;
+      for (std::size_t i = first; i < last; ++i)
+        for (std::uint32_t v : topo.triangles[leading_[i]].v) {
+          box.grow(grain.vertex(v));
+          rho = std::max(rho, mrad_[v]);
+        }
+      if (!patch_can_meet(box, rho, limit)) {
+        first = last;
+        continue;
+      }
+    }
+    for (std::size_t i = first; i < last; ++i) {
+      const std::uint32_t t = leading_[i];
+      const Triangle& tri = topo.triangles[t];
+      for (std::uint32_t v : tri.v) angle_of(v);
+      lead_tri_.push_back({t, std::min({mv_[tri.v[0]].z, mv_[tri.v[1]].z, mv_[tri.v[2]].z}),
+                           std::max({mv_[tri.v[0]].z, mv_[tri.v[1]].z, mv_[tri.v[2]].z}),
+                           triangle_arc(tri, mrad_, mphi_, near_axis_)});
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t v = tri.v[k];
+        if (mvertex_stamp_[v] != moving_stamp) {
+          mvertex_stamp_[v] = moving_stamp;
+          lead_vertex_.push_back(v);
+        }
+        const std::uint32_t e = topo.triangle_edges[t][k];
+        if (medge_stamp_[e] != moving_stamp) {
+          medge_stamp_[e] = moving_stamp;
+          const Edge& edge = topo.edges[e];
+          const Vec3 a = mv_[edge.v[0]], b = mv_[edge.v[1]];
+          double rlo, rhi;
+          radial_extent(a, b, mrad_[edge.v[0]], mrad_[edge.v[1]], rlo, rhi);
+          lead_edge_.push_back({edge.v[0], edge.v[1], std::min(a.z, b.z), std::max(a.z, b.z), rlo, rhi,
+                                segment_arc(mphi_[edge.v[0]], mphi_[edge.v[1]], rlo, near_axis_)});
+        }
+      }
+    }
+    first = last;
+  }
   vertex_index_.clear();
   for (std::uint32_t i = 0; i < lead_vertex_.size(); ++i) {
     const std::uint32_t v = lead_vertex_[i];
@@ -195,7 +263,6 @@ void RotationSweep::prepare_moving(const FallingGrain& grain, const RotationAxis
     edge_index_.add(i, e.zlo, e.zhi, e.rlo, e.rhi, e.arc);
   }
   edge_index_.build();
-  bound_slack_ = kBoundSlackRel * (reach_ + 2.0 * store_.largest_radius()) + tol_;
 }
 
 // Lower bound on the angle at which the leading features can meet anything inside `box`.
@@ -217,7 +284,8 @@ void RotationSweep::rank_candidates(const RotationAxis& axis, const ContactSet& 
     const bool touches = std::any_of(touching.begin(), touching.end(), [&](const Contact& t) {
       return t.kind == ContactKind::grain && t.other == c.id;
     });
-    ranked_.push_back({bound_to(store_.grain(c.id).bounds.translated(c.offset)), touches, c});
+    const Aabb box = store_.grain(c.id).bounds.translated(c.offset);
+    ranked_.push_back({bound_to(box), touches, c, box});
   }
   // Ascending bound; among equals touching grains first, then id order (grid order).
   std::stable_sort(ranked_.begin(), ranked_.end(), [](const Ranked& a, const Ranked& b) {
@@ -234,7 +302,7 @@ void RotationSweep::sweep_planes(double& best, bool& found, SweepResult& result)
     // Every vertex stays within reach_ of the pivot: a plane farther than that (and the
     // tolerance) cannot be met, the usual case for the side walls.
     if (std::fabs(cf) > reach_ + tol_) return;
-    for (std::uint32_t v : lead_vertex_) {
+    for (std::uint32_t v : lead_vertex_all_) {
       const kern::RotationHit h = kern::rotation_point_plane(mv_[v], nf, cf, 1.0, best);
       if (h.angle < best || (!found && h.angle <= best)) {
         best = h.angle;
@@ -410,6 +478,27 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
   flush(best, found);
 }
 
+// The angle of the first try (FirstTry), or +inf: none.
+double RotationSweep::first_try_angle(std::size_t triangles) const {
+  if (!first_try_ || triangles < first_try_params_.min_triangles) return std::numeric_limits<double>::infinity();
+  return first_try_params_.facets * std::sqrt(4.0 * std::numbers::pi / static_cast<double>(triangles));
+}
+
+// Stages 2-4 over the ranked grains, nearest bound first, up to `best`.
+void RotationSweep::gather_ranked(double& best, bool& found, SweepResult& result) {
+  for (const Ranked& r : ranked_) {
+    if (r.bound > best) break;  // every later grain is farther still
+    ++stats_.visited_grains;
+    const double before = best;
+    const bool found_before = found;
+    gather_grain(r.grain, best, found);
+    if (best < before || found != found_before) {
+      result.kind = ContactKind::grain;
+      result.other = r.grain.id;
+    }
+  }
+}
+
 SweepResult RotationSweep::sweep(const FallingGrain& grain, const RotationAxis& axis, double max_angle,
                                  const ContactSet& touching) {
   ++stats_.sweeps;
@@ -426,16 +515,29 @@ SweepResult RotationSweep::sweep(const FallingGrain& grain, const RotationAxis& 
   srad_.resize(store_.max_vertices());
   sphi_.resize(store_.max_vertices());
   if (ready_.size() != store_.max_vertices()) ready_.assign(store_.max_vertices(), 0);
-  for (const Ranked& r : ranked_) {
-    if (r.bound > best) break;  // every later grain is farther still
-    ++stats_.visited_grains;
-    const double before = best;
-    const bool found_before = found;
-    gather_grain(r.grain, best, found);
-    if (best < before || found != found_before) {
-      result.kind = ContactKind::grain;
-      result.other = r.grain.id;
+  // Most turns end within a facet or two (docs/performance.md): first try up to first_try, with
+  // only the moving patches that can meet a grain by then. A contact found is the first contact
+  // (any contact below first_try involves those patches); if there is none, the full sweep.
+  const double first_try = first_try_angle(grain.topology().triangles.size());
+  bool done = false;
+  if (best > first_try) {
+    index_leading(grain, first_try);
+    double tried = first_try;
+    bool hit = false;
+    SweepResult first = result;
+    gather_ranked(tried, hit, first);
+    if (hit) {
+      best = tried;
+      found = true;
+      result = first;
+      done = true;
+    } else {
+      ++stats_.second_tries;
     }
+  }
+  if (!done) {
+    index_leading(grain, std::numeric_limits<double>::infinity());
+    gather_ranked(best, found, result);
   }
   if (view_.recording()) {
     // What could change this result: a grain in the region the grain sweeps up to the angle found

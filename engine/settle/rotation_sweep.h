@@ -4,8 +4,8 @@
 // The change of basis of eq. 7/8: the pivot goes to the origin and the axis to z, so the kernels
 // only ever rotate about z. A sweep runs in stages, as the vertical drop does:
 //  1. prepare the moving grain once: its vertices in the frame, the faces that turn outwards
-//     somewhere (the others trail, section 10), their vertices and edges with axial, radial and
-//     angular extents, indexed along the axis (axial_index.h);
+//     somewhere (the others trail, section 10); then (index_leading) their vertices and edges
+//     with axial, radial and angular extents, indexed along the axis (axial_index.h);
 //  2. candidate grains from the finite-volume grid within the sphere the grain sweeps (periodic
 //     images included), each with a lower bound on the angle at which the grain can reach it
 //     (below), visited in ascending order of that bound; the visit stops once the bound passes
@@ -24,9 +24,17 @@
 // theta = (d - slack) / rho_max; the slack covers how far apart the kernels let features be at a
 // contact (1e-7 of their distance from the pivot for edges).
 //
+// The first try: most turns end within a facet or two (at refinement 3 the median contact comes
+// at 0.04 rad, 95 % below 0.15). A grain of 320 faces or more is first swept up to 1.5 facets'
+// angular size only, with only the leading faces of the moving patches that can meet a ranked
+// grain by then (the bound above, per patch: the patch's box and largest radius). Any contact
+// below that angle involves those faces, so one found is the first contact; if none is found the
+// full sweep follows. Callgrind, 1 thread: -24 % at refinement 3 (near-spheres), -4 % at 2
+// (medium sand); no gain at refinement 1 (80 faces), where it stays off.
+//
 // The result is the minimum over pairs of what the kernels return, and every pruning step only
-// drops pairs that cannot come below the best angle found so far, so neither the visiting order
-// nor the kernel variant changes the angle (the packs are byte-identical).
+// drops pairs that cannot come below the best angle found so far, so neither the visiting order,
+// the first try nor the kernel variant changes the angle (the packs are byte-identical).
 #pragma once
 
 #include <cstdint>
@@ -63,11 +71,23 @@ struct SweepStats {
   // the exact evaluation (reference variant: all of them).
   std::uint64_t point_triangle_pairs = 0, triangle_point_pairs = 0, edge_edge_pairs = 0;
   std::uint64_t exact_pairs = 0;
+  std::uint64_t second_tries = 0;  // sweeps whose first try (sweep()) found no contact
 };
 
 class RotationSweep {
  public:
-  RotationSweep(GridView& view, const Boundary& boundary, KernelVariant kernels = KernelVariant::batched);
+  // first_try: try small angles first (FirstTry, sweep()); the same answer without, only slower.
+  RotationSweep(GridView& view, const Boundary& boundary, KernelVariant kernels = KernelVariant::batched,
+                bool first_try = true);
+
+  // When and how far the first try reaches: grains of at least min_triangles triangles, up to
+  // `facets` times the angular size of a facet (sqrt(4 pi / triangles)). Tuned by callgrind
+  // (docs/performance.md); tests set min_triangles = 0 to force it on coarse grains.
+  struct FirstTry {
+    std::size_t min_triangles = 320;
+    double facets = 1.5;
+  };
+  void set_first_try(const FirstTry& f) { first_try_params_ = f; }
 
   // First contact when turning the grain about `axis` by up to max_angle. Grains in `touching`
   // (the grain's current contacts) are visited first among grains of equal bound.
@@ -97,9 +117,14 @@ class RotationSweep {
     double bound;  // lower bound on the angle at which the grain can be met
     bool touching;
     CandidateGrain grain;
+    Aabb box;  // its bounds at this image
   };
 
   void prepare_moving(const FallingGrain& grain, const RotationAxis& axis);
+  void index_leading(const FallingGrain& grain, double limit);
+  bool patch_can_meet(const Aabb& box, double rho, double limit) const;
+  double first_try_angle(std::size_t triangles) const;
+  void gather_ranked(double& best, bool& found, SweepResult& result);
   void rank_candidates(const RotationAxis& axis, const ContactSet& touching);
   std::uint32_t next_stamp();
   double bound_to(const Aabb& box) const;
@@ -112,6 +137,8 @@ class RotationSweep {
   Boundary boundary_;
   bool batched_;
   kern::Isa isa_;
+  bool first_try_;
+  FirstTry first_try_params_;
   SweepStats stats_;
 
   // Stage 1: the moving grain in the frame; leading features with their axial (z), radial and
@@ -131,8 +158,12 @@ class RotationSweep {
   double size_ = 0.0, tol_ = 0.0, near_axis_ = 0.0;
   std::vector<Vec3> mv_;      // all vertices
   std::vector<double> mrad_;  // their distance from the axis
-  std::vector<double> mphi_;  // and angle about it
-  std::vector<LeadTriangle> lead_tri_;  // faces that turn outwards somewhere
+  std::vector<double> mphi_;  // and angle about it (taken when the vertex is first indexed)
+  std::vector<std::uint32_t> mphi_stamp_;
+  std::uint32_t mphi_stamp_value_ = 0;
+  std::vector<std::uint32_t> leading_;          // faces that turn outwards somewhere, ascending
+  std::vector<std::uint32_t> lead_vertex_all_;  // their vertices (the floor and walls sweep these)
+  std::vector<LeadTriangle> lead_tri_;  // the indexed ones of those faces (index_leading)
   const Topology* moving_topology_ = nullptr;  // the grain in motion's (settled grains may differ)
   std::vector<std::uint32_t> lead_vertex_;
   std::vector<LeadEdge> lead_edge_;

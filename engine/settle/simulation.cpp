@@ -42,9 +42,11 @@ struct Worker {
   VerticalDrop drop;
   std::vector<std::unique_ptr<Pathway>> pathways;
   Worker(const std::vector<Scene>& process_scenes, const SettledStore& st, const FiniteVolumeGrid& g,
-         const RayIndex* r, double floor_y, std::optional<std::uint64_t> trace, KernelVariant kernels)
+         const RayIndex* r, double floor_y, std::optional<std::uint64_t> trace, KernelVariant kernels,
+         bool sweep_first_try)
       : view(g, st), drop(view, r, floor_y, kernels) {
-    for (const Scene& s : process_scenes) pathways.push_back(std::make_unique<Pathway>(s, view, drop, trace, kernels));
+    for (const Scene& s : process_scenes)
+      pathways.push_back(std::make_unique<Pathway>(s, view, drop, trace, kernels, sweep_first_try));
   }
 };
 
@@ -94,7 +96,7 @@ class Run final : public SettlingClient {
     for (int w = 0; w < threads; ++w)
       workers_.push_back(std::make_unique<Worker>(process_scenes_, store_, grid_,
                                                   rays_ ? &*rays_ : nullptr, origin_.y,
-                                                  options.trace_grain, options.kernels));
+                                                  options.trace_grain, options.kernels, options.sweep_first_try));
   }
 
   // Rebuilds the settled store and the grid in id order, puts the stream back where it stopped
@@ -148,6 +150,7 @@ class Run final : public SettlingClient {
       stats_.sweeps += ss.sweeps;
       stats_.sweep_pairs += ss.point_triangle_pairs + ss.triangle_point_pairs + ss.edge_edge_pairs;
       stats_.sweep_exact_pairs += ss.exact_pairs;
+      stats_.sweep_second_tries += ss.second_tries;
     }
     if (const ContactFinder* finder = pathway.finder()) {
       const ContactSearchStats& cs = finder->stats();

@@ -24,6 +24,7 @@ std::string report_figures(const std::string& json) {
         // Work counters: parallel runs settle some grains twice (speculation), same pack.
         line.find("_pairs\"") != std::string::npos || line.find("\"sweeps\"") != std::string::npos ||
         line.find("\"contact_searches\"") != std::string::npos ||
+        line.find("\"sweep_second_tries\"") != std::string::npos ||
         line.find("\"resettled\"") != std::string::npos)
       continue;
     out += line + "\n";

@@ -6,6 +6,8 @@
 
 #include <cstring>
 
+#include "boundary.h"
+#include "rotation_sweep.h"
 #include "settle3d/simulation.h"
 #include "tests/hard_cases/sandbox.h"
 #include "tests/pack/pack_checks.h"
@@ -220,6 +222,66 @@ TEST(HardCases, BoxFarFromTheOrigin) {
                        "[boundaries]\nsides = \"periodic\"\n");
   s.box_origin = {1000.0, 0.0, 1000.0};
   expect_robust_run(s, 250);
+}
+
+// The rotation sweep's first try (small angles first, with only the moving patches that can meet
+// a neighbour's box by then) must give the full sweep's answer: the same angle to the last bit,
+// the same obstacle. Cubes lying square make it hard: their faces are their boxes' faces, so a
+// patch bound that is too tight drops a patch that meets one (this test fails with the bound at
+// half its value). Random poses of a cube above a layer of square cubes, turned about random
+// axes through its lowest vertex.
+TEST(HardCases, SweepFirstTryFindsWhatTheFullSweepFinds) {
+  Sandbox box(cubes());
+  const auto id = Eigen::Quaterniond::Identity();
+  const GrainSpec probe = box.spec(0.4, id, 0, 0);
+  Vec3 where{};
+  const double side = highest(probe, id, where) - lowest(probe, id, where);
+  double top = 0.0;
+  for (int i = -1; i <= 1; ++i)
+    for (int k = -1; k <= 1; ++k) {
+      const double x = 1.5 + i * 1.05 * side, z = 1.5 + k * 1.05 * side;
+      GrainSpec s = box.spec(0.4, id, x, z);
+      place_on_floor(box, s, id, x, z);
+      top = std::max(top, -lowest(s, id, where) + highest(s, id, where));
+    }
+  const Boundary boundary = Boundary::of(box.scene());
+  RotationSweep with(box.view(), boundary), without(box.view(), boundary, KernelVariant::batched, false);
+  RotationSweep::FirstTry always;
+  always.min_triangles = 0;  // whatever the default threshold
+  with.set_first_try(always);
+  Rng rng(11);
+  const ContactSet none;
+  int hits = 0;
+  const int trials = 1500;
+  for (int trial = 0; trial < trials; ++trial) {
+    // Half the falling grains square (face parallel to face), half turned at random.
+    Eigen::Quaterniond q = id;
+    if (trial % 2 == 1)
+      q = Eigen::Quaterniond(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
+    const GrainSpec s = box.spec(0.4, q, 0, 0);
+    Vec3 low{};
+    const double below = lowest(s, q, low);
+    const double x = 1.5 + rng.uniform(-1.5, 1.5) * side, z = 1.5 + rng.uniform(-1.5, 1.5) * side;
+    const Vec3 cg{x, top - below + rng.uniform(0.0, 0.2) * side, z};
+    FallingGrain g(s, box.topology());
+    g.set_pose(q, cg);
+    const double heading = rng.uniform(0.0, 2.0 * std::numbers::pi);
+    RotationAxis axis;
+    axis.origin = cg + low;
+    axis.direction = kern::normalized(Vec3{std::cos(heading), rng.uniform(-0.3, 0.3), std::sin(heading)});
+    const SweepResult a = with.sweep(g, axis, std::numbers::pi, none);
+    const SweepResult b = without.sweep(g, axis, std::numbers::pi, none);
+    ASSERT_EQ(std::memcmp(&a.angle, &b.angle, sizeof(double)), 0) << "trial " << trial << ": " << a.angle << " vs " << b.angle;
+    ASSERT_EQ(a.kind, b.kind) << "trial " << trial;
+    ASSERT_EQ(a.other, b.other) << "trial " << trial;
+    hits += std::isfinite(a.angle);
+  }
+  EXPECT_GT(hits, trials / 2);
+  EXPECT_EQ(with.stats().sweeps, std::uint64_t(trials));
+  // Both branches ran: first tries that found the contact, and full sweeps after ones that did not.
+  EXPECT_GT(with.stats().second_tries, 0u);
+  EXPECT_LT(with.stats().second_tries, std::uint64_t(trials) * 9 / 10);
+  EXPECT_EQ(without.stats().second_tries, 0u);
 }
 
 }  // namespace

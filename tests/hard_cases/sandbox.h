@@ -79,6 +79,7 @@ class Sandbox {
   }
 
   const SettledStore& store() const { return store_; }
+  GridView& view() { return view_; }
   const Topology& topology() const { return library_.topologies[library_.shapes[0].topology]; }
   const Scene& scene() const { return scene_; }
   int moves() const { return moves_; }

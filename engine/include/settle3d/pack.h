@@ -57,6 +57,7 @@ struct RunStats {
   std::uint64_t contact_pairs = 0;        // triangle pairs given to its plane bound
   std::uint64_t contact_exact_pairs = 0;  // of those, the ones that needed exact closest points
   std::uint64_t sweep_exact_pairs = 0;    // rotation pairs the batched filter passed to the exact kernel
+  std::uint64_t sweep_second_tries = 0;   // sweeps whose first try found no contact (swept again in full)
   std::string stop_reason;             // "full", "max_grains" or "interrupted"
   double elapsed_s = 0.0;
   int threads = 1;

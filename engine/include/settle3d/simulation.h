@@ -56,6 +56,10 @@ struct RunOptions {
   // drop before the kernels run. The same pack either way; off by default, since on the 2-core
   // development machine it cost time at refinements 1-3 (docs/performance.md, "Preselection").
   bool use_ray_bound = false;
+  // The rotation sweep tries small angles first, with only the parts of the grain that can meet
+  // a neighbour by then (docs/performance.md). The same pack either way; off only for tests and
+  // benchmarks.
+  bool sweep_first_try = true;
   KernelVariant kernels = KernelVariant::batched;
   // Diagnostics: every move of the grain with this stream index, and a line for each grain that
   // is jammed or stopped by the step cap, as lines of text (no newline) to `trace`, in stream
