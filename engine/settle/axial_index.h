@@ -33,24 +33,11 @@ struct FeatureExtent {
 
 class AxialIndex {
  public:
-  void clear() {
-    lo_.clear();
-    hi_.clear();
-    rlo_.clear();
-    rhi_.clear();
-    alo_.clear();
-    aspan_.clear();
-    item_.clear();
-  }
+  void clear() { staged_.clear(); }
   void add(std::uint32_t item, double zlo, double zhi, double rlo, double rhi, const AngularArc& arc) {
-    lo_.push_back(zlo);
-    hi_.push_back(zhi);
-    rlo_.push_back(rlo);
-    rhi_.push_back(rhi);
     // Full arcs get an infinite span: the angular test then always passes.
-    alo_.push_back(arc.full ? 0.0 : wrapped(arc.lo));
-    aspan_.push_back(arc.full ? std::numeric_limits<double>::infinity() : arc.span);
-    item_.push_back(item);
+    staged_.push_back({zlo, zhi, rlo, rhi, arc.full ? 0.0 : wrapped(arc.lo),
+                       arc.full ? std::numeric_limits<double>::infinity() : arc.span, item, 0});
   }
   // Call once after the last add().
   void build();
@@ -134,29 +121,33 @@ class AxialIndex {
     return x < double(buckets_ - 1) ? static_cast<std::size_t>(x) : buckets_ - 1;
   }
 
+  // What add() collected, one record an item (one append instead of seven); build() sorts it
+  // into the arrays the scan reads.
+  struct Staged {
+    double lo, hi, rlo, rhi, alo, aspan;
+    std::uint32_t item, bucket;
+  };
+  std::vector<Staged> staged_;
   std::vector<double> lo_, hi_, rlo_, rhi_, alo_, aspan_;
   std::vector<std::uint32_t> item_;
   std::vector<std::size_t> start_;  // bucket b holds entries [start_[b], start_[b + 1])
   std::vector<double> pass_;
-  // Scratch of build(): the sorted entries before they are swapped in.
-  std::vector<double> in_lo_, in_hi_, in_rlo_, in_rhi_, in_alo_, in_aspan_;
-  std::vector<std::uint32_t> in_item_, in_bucket_;
-  std::vector<std::size_t> fill_;
+  std::vector<std::size_t> fill_;  // scratch of build()
   std::size_t buckets_ = 1;
   double zmin_ = 0.0, inv_width_ = 0.0, reach_ = 0.0;
   kern::Isa isa_ = kern::Isa::baseline;
 };
 
 inline void AxialIndex::build() {
-  const std::size_t n = lo_.size();
+  const std::size_t n = staged_.size();
   double longest = 0.0, zmax = -std::numeric_limits<double>::infinity();
   zmin_ = std::numeric_limits<double>::infinity();
   double largest = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    longest = std::max(longest, hi_[i] - lo_[i]);
-    zmin_ = std::min(zmin_, lo_[i]);
-    zmax = std::max(zmax, lo_[i]);
-    largest = std::max(largest, std::fabs(lo_[i]));
+  for (const Staged& e : staged_) {
+    longest = std::max(longest, e.hi - e.lo);
+    zmin_ = std::min(zmin_, e.lo);
+    zmax = std::max(zmax, e.lo);
+    largest = std::max(largest, std::fabs(e.lo));
   }
   // An item with hi >= a has lo >= a - (hi - lo); the rounding of a - longest can exceed that by
   // an ulp of the coordinates, so the scan starts a little lower (the tests decide).
@@ -164,43 +155,29 @@ inline void AxialIndex::build() {
   buckets_ = std::clamp<std::size_t>(n / 2, 1, 4096);
   const double span = n > 0 ? zmax - zmin_ : 0.0;
   inv_width_ = span > 0.0 ? double(buckets_) / span : 0.0;
-  // Counting sort by bucket, stable (insertion order within a bucket). The scratch vectors only
-  // ever grow, so a sweep allocates and clears nothing.
-  auto grow = [n](auto& v) {
-    if (v.size() < n) v.resize(n);
-  };
-  grow(in_bucket_);
+  // Counting sort by bucket, stable (insertion order within a bucket). The vectors only ever grow
+  // past their largest size, so a sweep allocates nothing once warm.
   if (start_.size() < buckets_ + 1) start_.resize(buckets_ + 1);
   if (fill_.size() < buckets_) fill_.resize(buckets_);
   std::fill(start_.begin(), start_.begin() + buckets_ + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    in_bucket_[i] = static_cast<std::uint32_t>(bucket(lo_[i]));
-    ++start_[in_bucket_[i] + 1];
+  for (Staged& e : staged_) {
+    e.bucket = static_cast<std::uint32_t>(bucket(e.lo));
+    ++start_[e.bucket + 1];
   }
   for (std::size_t b = 0; b < buckets_; ++b) start_[b + 1] += start_[b];
   std::copy(start_.begin(), start_.begin() + buckets_, fill_.begin());
-  for (auto* v : {&in_lo_, &in_hi_, &in_rlo_, &in_rhi_, &in_alo_, &in_aspan_}) grow(*v);
-  grow(in_item_);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t j = fill_[in_bucket_[i]]++;
-    in_lo_[j] = lo_[i];
-    in_hi_[j] = hi_[i];
-    in_rlo_[j] = rlo_[i];
-    in_rhi_[j] = rhi_[i];
-    in_alo_[j] = alo_[i];
-    in_aspan_[j] = aspan_[i];
-    in_item_[j] = item_[i];
-  }
-  // The sorted entries become the index; the vectors added to become the next scratch.
-  in_lo_.swap(lo_);
-  in_hi_.swap(hi_);
-  in_rlo_.swap(rlo_);
-  in_rhi_.swap(rhi_);
-  in_alo_.swap(alo_);
-  in_aspan_.swap(aspan_);
-  in_item_.swap(item_);
   for (auto* v : {&lo_, &hi_, &rlo_, &rhi_, &alo_, &aspan_}) v->resize(n);
   item_.resize(n);
+  for (const Staged& e : staged_) {
+    const std::size_t j = fill_[e.bucket]++;
+    lo_[j] = e.lo;
+    hi_[j] = e.hi;
+    rlo_[j] = e.rlo;
+    rhi_[j] = e.rhi;
+    alo_[j] = e.alo;
+    aspan_[j] = e.aspan;
+    item_[j] = e.item;
+  }
 }
 
 }  // namespace s3d

@@ -67,6 +67,11 @@ void ContactFinder::find_planes(TouchingPairs& pairs) {
     for (int k = 0; k < 4; ++k) {
       const Vec3 n = boundary_.wall_normal(k);
       const double c = boundary_.wall_offset(k);
+      // The grain's box corner nearest the wall: if even it is clear (by twice the tolerance,
+      // far above rounding), so is every vertex. The usual case: most grains touch no wall.
+      const Vec3 nearest{n.x >= 0.0 ? bounds_.lo.x : bounds_.hi.x, n.y >= 0.0 ? bounds_.lo.y : bounds_.hi.y,
+                         n.z >= 0.0 ? bounds_.lo.z : bounds_.hi.z};
+      if (kern::dot(n, nearest) > c + 2.0 * tol_) continue;
       for (std::uint32_t i = 0; i < world_.size(); ++i) {
         const Vec3 v = world_[i];
         if (kern::dot(n, v) > c + tol_) continue;

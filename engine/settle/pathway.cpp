@@ -15,6 +15,10 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
+// Relative slack of the drop bound of the blocked-motion search (run()): cg_drop is exact to
+// ~1e-16 of the grain size.
+constexpr double kDropBoundSlackRel = 1e-12;
+
 // Smallest angle in (0, 2 pi) where a cos t + b sin t = c, for a function that starts above c
 // (a > c); +inf if it never gets there.
 double first_crossing(double a, double b, double c) {
@@ -403,6 +407,14 @@ PathwayResult Pathway::run(FallingGrain& grain) {
       double best_angle = 0.0;
       const Motion* best = nullptr;
       for (std::size_t k = 0; k < others.size() && k < 8; ++k) {
+        // The CG comes down all the way to the motion's limit (max_angle is at most the bottom of
+        // its circle), so no turn brings it lower than the whole turn would: a motion that cannot
+        // beat the best drop so far is not swept. The slack is far above cg_drop's rounding, so
+        // the choice is the one sweeping every motion makes.
+        if (!(cg_drop(grain, others[k], others[k].max_angle) > best_drop - kDropBoundSlackRel * size)) {
+          if (trace_) trace("  motion %zu cannot bring the CG down more than %.6g mm: not swept", k, best_drop);
+          continue;
+        }
         const double angle = free_angle(grain, others[k]);
         if (!(angle > 0.0)) continue;
         const double drop = cg_drop(grain, others[k], angle);

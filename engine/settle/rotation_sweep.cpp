@@ -21,7 +21,14 @@ double radius(Vec3 p) { return kern::radius_xy(p); }
 void radial_extent(Vec3 a, Vec3 b, double ra, double rb, double& lo, double& hi) {
   const double ax = a.x, ay = a.y, dx = b.x - a.x, dy = b.y - a.y;
   const double dd = dx * dx + dy * dy;
-  const double t = dd > 0.0 ? std::clamp(-(ax * dx + ay * dy) / dd, 0.0, 1.0) : 0.0;
+  const double towards = -(ax * dx + ay * dy);
+  if (!(dd > 0.0) || towards <= 0.0) {
+    // Closest at a (t = 0 below gives exactly ra): no division, no square root.
+    lo = std::min(ra, rb);
+    hi = std::max(ra, rb);
+    return;
+  }
+  const double t = std::clamp(towards / dd, 0.0, 1.0);
   const double cx = ax + t * dx, cy = ay + t * dy;
   const double closest = std::sqrt(cx * cx + cy * cy);
   lo = std::min({closest, ra, rb});
