@@ -527,12 +527,16 @@ SweepResult RotationSweep::sweep(const FallingGrain& grain, const RotationAxis& 
   // (any contact below first_try involves those patches); if there is none, the full sweep.
   const double first_try = first_try_angle(grain.topology().triangles.size());
   bool done = false;
+  // No ranked grain can be met by `limit`: nothing to index or gather.
+  auto none_within = [&](double limit) { return ranked_.empty() || ranked_.front().bound > limit; };
   if (best > first_try) {
-    index_leading(grain, first_try);
     double tried = first_try;
     bool hit = false;
     SweepResult first = result;
-    gather_ranked(tried, hit, first);
+    if (!none_within(tried)) {
+      index_leading(grain, first_try);
+      gather_ranked(tried, hit, first);
+    }
     if (hit) {
       best = tried;
       found = true;
@@ -542,7 +546,7 @@ SweepResult RotationSweep::sweep(const FallingGrain& grain, const RotationAxis& 
       ++stats_.second_tries;
     }
   }
-  if (!done) {
+  if (!done && !none_within(best)) {
     index_leading(grain, std::numeric_limits<double>::infinity());
     gather_ranked(best, found, result);
   }
