@@ -412,7 +412,7 @@ PathwayResult Pathway::run(FallingGrain& grain) {
         // beat the best drop so far is not swept. The slack is far above cg_drop's rounding, so
         // the choice is the one sweeping every motion makes.
         if (!(cg_drop(grain, others[k], others[k].max_angle) > best_drop - kDropBoundSlackRel * size)) {
-          if (trace_) trace("  motion %zu cannot bring the CG down more than %.6g mm: not swept", k, best_drop);
+          if (trace_) trace("  motion %zu: its whole turn cannot beat the best drop so far (%.6g mm), not swept", k, best_drop);
           continue;
         }
         const double angle = free_angle(grain, others[k]);
