@@ -249,17 +249,24 @@ bool Pathway::hinge_motion(const FallingGrain& grain, const Contact& c1, const C
 
 // How far the grain can turn by the motion before its first contact (or its limit); 0 when it
 // is blocked at once.
-double Pathway::free_angle(const FallingGrain& grain, const Motion& m) {
+double Pathway::free_angle(const FallingGrain& grain, const Motion& m, double enough) {
   const double size = grain.spec().prototype.sieve_diameter;
   const double tol = kern::kContactRelTol * size;
   if (!(m.max_angle * m.lever > tol) || !separates(grain, m)) return 0.0;
-  const SweepResult hit = sweep_->sweep(grain, m.axis, m.max_angle, contacts_);
+  const SweepResult hit = sweep_->sweep(grain, m.axis, m.max_angle, contacts_, enough);
   const double angle = std::min(hit.angle, m.max_angle);
   if (trace_)
     trace("  turn about %.9g %.9g %.9g dir %.6f %.6f %.6f, up to %.6g rad, lever %.4g mm: contact at %.6g rad (kind %d, other %u)",
           m.axis.origin.x, m.axis.origin.y, m.axis.origin.z, m.axis.direction.x, m.axis.direction.y, m.axis.direction.z,
           m.max_angle, m.lever, hit.angle, int(hit.kind), hit.other);
   return angle * m.lever > tol ? angle : 0.0;
+}
+
+// The smallest angle at which the motion has brought the CG down by `drop` (+inf: never). Its
+// height is y0 + yc cos t + ys sin t (turning_y), so the drop is yc (1 - cos t) - ys sin t.
+double Pathway::angle_to_drop(const FallingGrain& grain, const Motion& m, double drop) {
+  const TrigY y = turning_y(grain.cg() - m.axis.origin, m.axis.direction);
+  return first_crossing(y.yc, y.ys, y.yc - drop);
 }
 
 double Pathway::cg_drop(const FallingGrain& grain, const Motion& m, double angle) {
@@ -415,9 +422,19 @@ PathwayResult Pathway::run(FallingGrain& grain) {
           if (trace_) trace("  motion %zu: its whole turn cannot beat the best drop so far (%.6g mm), not swept", k, best_drop);
           continue;
         }
-        const double angle = free_angle(grain, others[k]);
+        // Only a turn past the angle at which the CG has come down by best_drop can win, so the
+        // sweep may stop at any contact before it (RotationSweep::sweep's `enough`). Such an early
+        // answer is only taken as a rejection when its drop is clearly short; otherwise the full
+        // sweep decides.
+        const double enough = std::min(others[k].max_angle, angle_to_drop(grain, others[k], best_drop));
+        double angle = free_angle(grain, others[k], enough);
         if (!(angle > 0.0)) continue;
-        const double drop = cg_drop(grain, others[k], angle);
+        double drop = cg_drop(grain, others[k], angle);
+        if (angle <= enough && !(drop <= best_drop - kDropBoundSlackRel * size)) {
+          angle = free_angle(grain, others[k]);
+          if (!(angle > 0.0)) continue;
+          drop = cg_drop(grain, others[k], angle);
+        }
         if (drop > best_drop) {
           best_drop = drop;
           best_angle = angle;

@@ -83,7 +83,8 @@ class Pathway {
   bool separates(const FallingGrain& grain, const Motion& m) const;
   // Turns the grain by the motion up to its first contact; false when blocked at once.
   bool try_turn(FallingGrain& grain, const Motion& m);
-  double free_angle(const FallingGrain& grain, const Motion& m);
+  double free_angle(const FallingGrain& grain, const Motion& m, double enough = -1.0);
+  static double angle_to_drop(const FallingGrain& grain, const Motion& m, double drop);
   static double cg_drop(const FallingGrain& grain, const Motion& m, double angle);
   bool slides_off(const std::vector<Vec3>& points, const std::vector<int>& hull, Vec3 cg) const;
 

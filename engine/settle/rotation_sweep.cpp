@@ -405,6 +405,7 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
   const std::uint32_t per = gv.topology->triangles_per_patch;
   const auto triangles = static_cast<std::uint32_t>(topo.triangles.size());
   for (std::uint32_t p = 0; p < gv.topology->patches; ++p) {
+    if (enough_found(best, found)) break;
     // The grain sweeps a cylinder about the axis: axial range mz, radius up to mrho.hi. A patch
     // can only be met if its bounding sphere reaches into that cylinder, and not before its bound.
     ++stats_.patches_tested;
@@ -494,7 +495,7 @@ double RotationSweep::first_try_angle(std::size_t triangles) const {
 // Stages 2-4 over the ranked grains, nearest bound first, up to `best`.
 void RotationSweep::gather_ranked(double& best, bool& found, SweepResult& result) {
   for (const Ranked& r : ranked_) {
-    if (r.bound > best) break;  // every later grain is farther still
+    if (r.bound > best || enough_found(best, found)) break;  // every later grain is farther still
     ++stats_.visited_grains;
     const double before = best;
     const bool found_before = found;
@@ -507,8 +508,9 @@ void RotationSweep::gather_ranked(double& best, bool& found, SweepResult& result
 }
 
 SweepResult RotationSweep::sweep(const FallingGrain& grain, const RotationAxis& axis, double max_angle,
-                                 const ContactSet& touching) {
+                                 const ContactSet& touching, double enough) {
   ++stats_.sweeps;
+  enough_ = enough;
   prepare_moving(grain, axis);
 
   // The best angle so far; a hit exactly at max_angle counts.

@@ -90,9 +90,12 @@ class RotationSweep {
   void set_first_try(const FirstTry& f) { first_try_params_ = f; }
 
   // First contact when turning the grain about `axis` by up to max_angle. Grains in `touching`
-  // (the grain's current contacts) are visited first among grains of equal bound.
+  // (the grain's current contacts) are visited first among grains of equal bound. With `enough`,
+  // the sweep may stop at the first contact it finds at or below that angle (a caller that only
+  // needs to know whether the turn gets past it): a result at or below `enough` is then some
+  // contact, not necessarily the first; above it, it is the first.
   SweepResult sweep(const FallingGrain& grain, const RotationAxis& axis, double max_angle,
-                    const ContactSet& touching);
+                    const ContactSet& touching, double enough = -1.0);
 
   const SweepStats& stats() const { return stats_; }
 
@@ -125,6 +128,7 @@ class RotationSweep {
   bool patch_can_meet(const Aabb& box, double rho, double limit) const;
   double first_try_angle(std::size_t triangles) const;
   void gather_ranked(double& best, bool& found, SweepResult& result);
+  bool enough_found(double best, bool found) const { return found && best <= enough_; }
   void rank_candidates(const RotationAxis& axis, const ContactSet& touching);
   std::uint32_t next_stamp();
   double bound_to(const Aabb& box) const;
@@ -173,6 +177,7 @@ class RotationSweep {
   Vec3 cg_{};
   double lead_radius_ = 0.0;   // their largest distance from the CG
   double bound_slack_ = 0.0;   // mm
+  double enough_ = -1.0;       // sweep()'s `enough`
   double reach_ = 0.0;         // largest distance of a vertex from the pivot
 
   // Stage 2.
