@@ -92,8 +92,8 @@ RotationSweep::RotationSweep(GridView& view, const Boundary& boundary, KernelVar
       store_(view.store()),
       boundary_(boundary),
       batched_(is_batched(kernels)),
-      isa_(isa_of(kernels)),
-      first_try_(first_try) {
+      isa_(isa_of(kernels)) {
+  if (!first_try) first_try_params_.min_triangles = std::numeric_limits<std::size_t>::max();
   for (AxialIndex* index : {&vertex_index_, &tri_index_, &edge_index_}) index->set_isa(isa_);
   // The moving grain's topology is one of the store's, so its largest counts cover both sides.
   vertex_stamp_.assign(store_.max_vertices(), 0);
@@ -175,13 +175,19 @@ void RotationSweep::prepare_moving(const FallingGrain& grain, const RotationAxis
   bound_slack_ = kBoundSlackRel * (reach_ + 2.0 * store_.largest_radius()) + tol_;
 }
 
+// The header's bound: features at most rho from the axis, `distance` from a box, cannot meet it
+// before this angle.
+double RotationSweep::angle_bound(double distance, double rho) const {
+  return std::max(0.0, distance - bound_slack_) / rho;
+}
+
 // Can a patch of the moving grain (its leading faces' box and largest radius about the axis)
 // meet a ranked settled grain by `limit`? The bound of bound_to, per patch.
 bool RotationSweep::patch_can_meet(const Aabb& box, double rho, double limit) const {
   if (!(rho > 0.0)) return true;
   for (const Ranked& r : ranked_) {
     if (r.bound > limit) break;
-    if (std::max(0.0, box_distance(box, r.box) - bound_slack_) / rho <= limit) return true;
+    if (angle_bound(box_distance(box, r.box), rho) <= limit) return true;
   }
   return false;
 }
@@ -275,8 +281,7 @@ void RotationSweep::index_leading(const FallingGrain& grain, double limit) {
 // Lower bound on the angle at which the leading features can meet anything inside `box`.
 double RotationSweep::bound_to(const Aabb& box) const {
   if (!(mrho_.hi > 0.0)) return 0.0;
-  const double d = std::max(box_distance(box, lead_box_), point_box_distance(cg_, box) - lead_radius_);
-  return std::max(0.0, d - bound_slack_) / mrho_.hi;
+  return angle_bound(std::max(box_distance(box, lead_box_), point_box_distance(cg_, box) - lead_radius_), mrho_.hi);
 }
 
 // Stage 2: settled grains within the sphere the grain sweeps, with their bounds, in the order
@@ -488,7 +493,7 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
 
 // The angle of the first try (FirstTry), or +inf: none.
 double RotationSweep::first_try_angle(std::size_t triangles) const {
-  if (!first_try_ || triangles < first_try_params_.min_triangles) return std::numeric_limits<double>::infinity();
+  if (triangles < first_try_params_.min_triangles) return std::numeric_limits<double>::infinity();
   return first_try_params_.facets * std::sqrt(4.0 * std::numbers::pi / static_cast<double>(triangles));
 }
 

@@ -132,6 +132,7 @@ class RotationSweep {
   void rank_candidates(const RotationAxis& axis, const ContactSet& touching);
   std::uint32_t next_stamp();
   double bound_to(const Aabb& box) const;
+  double angle_bound(double distance, double rho) const;
   void sweep_planes(double& best, bool& found, SweepResult& result) const;
   void gather_grain(const CandidateGrain& c, double& best, bool& found);
   void flush(double& best, bool& found);
@@ -141,8 +142,7 @@ class RotationSweep {
   Boundary boundary_;
   bool batched_;
   kern::Isa isa_;
-  bool first_try_;
-  FirstTry first_try_params_;
+  FirstTry first_try_params_;  // first_try = false: min_triangles beyond any grain
   SweepStats stats_;
 
   // Stage 1: the moving grain in the frame; leading features with their axial (z), radial and

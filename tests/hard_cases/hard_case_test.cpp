@@ -229,7 +229,9 @@ TEST(HardCases, BoxFarFromTheOrigin) {
 // the same obstacle. Cubes lying square make it hard: their faces are their boxes' faces, so a
 // patch bound that is too tight drops a patch that meets one (this test fails with the bound at
 // half its value). Random poses of a cube above a layer of square cubes, turned about random
-// axes through its lowest vertex.
+// axes through its lowest vertex. The same sweeps with an `enough` angle (the blocked-motion
+// search's early stop): an answer at or below it is a contact, so no earlier than the first;
+// above it, the first contact itself.
 TEST(HardCases, SweepFirstTryFindsWhatTheFullSweepFinds) {
   Sandbox box(cubes());
   const auto id = Eigen::Quaterniond::Identity();
@@ -249,6 +251,8 @@ TEST(HardCases, SweepFirstTryFindsWhatTheFullSweepFinds) {
   RotationSweep::FirstTry always;
   always.min_triangles = 0;  // whatever the default threshold
   with.set_first_try(always);
+  RotationSweep early(box.view(), boundary);
+  int early_answers = 0, full_answers = 0;
   Rng rng(11);
   const ContactSet none;
   int hits = 0;
@@ -275,7 +279,20 @@ TEST(HardCases, SweepFirstTryFindsWhatTheFullSweepFinds) {
     ASSERT_EQ(a.kind, b.kind) << "trial " << trial;
     ASSERT_EQ(a.other, b.other) << "trial " << trial;
     hits += std::isfinite(a.angle);
+    const double enough = rng.uniform(0.0, 0.3);
+    const SweepResult e = early.sweep(g, axis, std::numbers::pi, none, enough);
+    if (e.angle <= enough) {
+      ++early_answers;
+      ASSERT_LE(b.angle, e.angle) << "trial " << trial << ": an early answer before the first contact";
+    } else {
+      ++full_answers;
+      ASSERT_EQ(std::memcmp(&e.angle, &b.angle, sizeof(double)), 0) << "trial " << trial << ": " << e.angle << " vs " << b.angle;
+      ASSERT_EQ(e.kind, b.kind) << "trial " << trial;
+      ASSERT_EQ(e.other, b.other) << "trial " << trial;
+    }
   }
+  EXPECT_GT(early_answers, 0);
+  EXPECT_GT(full_answers, 0);
   EXPECT_GT(hits, trials / 2);
   EXPECT_EQ(with.stats().sweeps, std::uint64_t(trials));
   // Both branches ran: first tries that found the contact, and full sweeps after ones that did not.
