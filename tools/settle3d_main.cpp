@@ -145,13 +145,12 @@ int cmd_run(const RunArgs& args) {
 
   // The two viewer files are written while the pack is analysed and saved: each write ends in
   // an fsync, time the others can use. get() passes on a failure.
-  auto obj = std::async(std::launch::async, [&] { s3d::write_obj(pack, out / "pack.obj"); });
-  auto vrml = std::async(std::launch::async, [&] { s3d::write_vrml(pack, out / "pack.wrl"); });
+  auto viewers = std::async(std::launch::async,
+                            [&] { s3d::write_viewer_files(pack, out / "pack.obj", out / "pack.wrl"); });
   const s3d::PackAnalysis analysis = s3d::analyze(pack);
   s3d::write_pack_file(pack, out / "pack.s3d");
-  obj.get();
-  vrml.get();
   s3d::write_report(pack, analysis, out / "report.json");
+  viewers.get();
   if (!args.quiet) {
     std::cout << s3d::summary(pack, analysis);
     std::cout << "pack:   " << (out / "pack.s3d").string() << " (also pack.obj, pack.wrl; a TetGen PLC: settle3d export --format poly)\n";

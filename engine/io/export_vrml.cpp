@@ -1,7 +1,6 @@
-#include "atomic_file.h"
 #include "grain_text.h"
 #include "settle3d/exports.h"
-#include "text_format.h"
+#include "viewer_text.h"
 
 namespace s3d {
 
@@ -13,39 +12,23 @@ std::array<double, 3> type_colour(const std::string& type) {
 }
 
 void write_vrml(const Pack& pack, const std::filesystem::path& path) {
-  const std::vector<std::string> text = format_grains(pack.grains.size(), "#VRML V2.0 utf8\n# settle3d pack, units mm, y up\n",
-                                        [&](std::string& out, std::size_t g) {
-    const auto c = type_colour(pack.scene.grains[pack.grains[g].kind].type);
-    out += "DEF grain_";
-    append_number(out, static_cast<unsigned long long>(g));
-    out += " Shape {\n  appearance Appearance { material Material { diffuseColor ";
-    for (int k = 0; k < 3; ++k) {
-      append_number(out, c[k]);
-      out += k < 2 ? " " : " } }\n";
-    }
-    out += "  geometry IndexedFaceSet {\n    solid TRUE\n    ccw TRUE\n    coord Coordinate { point [\n";
-    for (std::uint32_t i = 0; i < pack.vertex_count(g); ++i) {
-      const auto v = pack.vertex(g, i);
-      out += "      ";
-      append_number(out, v[0]);
-      out += ' ';
-      append_number(out, v[1]);
-      out += ' ';
-      append_number(out, v[2]);
-      out += ",\n";
-    }
-    out += "    ] }\n    coordIndex [\n";
-    for (const auto& t : pack.triangles_of(g)) {
-      out += "      ";
-      for (int k = 0; k < 3; ++k) {
-        append_number(out, static_cast<unsigned long long>(t[k]));
-        out += ", ";
-      }
-      out += "-1,\n";
-    }
-    out += "    ]\n  }\n}\n";
+  write_grain_file(pack.grains.size(), path, vrml_header(), [&](std::string& out, std::size_t g) {
+    PointText points;
+    points.format(pack, g);
+    append_vrml_grain(out, pack, g, points);
   });
-  write_file_atomically(path, text);
+}
+
+// Both files from one pass over the grains, each point formatted once.
+void write_viewer_files(const Pack& pack, const std::filesystem::path& obj, const std::filesystem::path& vrml) {
+  const std::vector<unsigned long long> first = obj_first_vertices(pack);
+  write_grain_files<2>(pack.grains.size(), {obj, vrml}, {obj_header(pack), vrml_header()},
+                       [&](const std::array<std::string*, 2>& out, std::size_t g) {
+                         PointText points;
+                         points.format(pack, g);
+                         append_obj_grain(*out[0], pack, g, first[g], points);
+                         append_vrml_grain(*out[1], pack, g, points);
+                       });
 }
 
 }  // namespace s3d

@@ -27,6 +27,14 @@ std::uint64_t fnv1a(const char* data, std::size_t n) {
 }
 
 // Little-endian writer and reader of fixed-size fields.
+void put_little_endian(char* out, std::uint64_t v, int n) {
+  if constexpr (std::endian::native == std::endian::little) {
+    std::memcpy(out, &v, static_cast<std::size_t>(n));
+  } else {
+    for (int i = 0; i < n; ++i) out[i] = static_cast<char>((v >> (8 * i)) & 0xff);
+  }
+}
+
 class Writer {
  public:
   void u32(std::uint32_t v) { raw(v, 4); }
@@ -36,13 +44,35 @@ class Writer {
     u64(s.size());
     out_.append(s);
   }
+  void reserve(std::size_t n) { out_.reserve(n); }
   std::string& bytes() { return out_; }
 
  private:
   void raw(std::uint64_t v, int n) {
-    for (int i = 0; i < n; ++i) out_.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+    char b[8];
+    put_little_endian(b, v, n);
+    out_.append(b, static_cast<std::size_t>(n));
   }
   std::string out_;
+};
+
+// The same fields fed straight into FNV-1a, byte for byte as fnv1a(Writer::bytes()) would see
+// them: the pack hash without a copy of the pack in memory.
+class HashWriter {
+ public:
+  void u32(std::uint32_t v) { raw(v, 4); }
+  void u64(std::uint64_t v) { raw(v, 8); }
+  void f64(double v) { raw(std::bit_cast<std::uint64_t>(v), 8); }
+  std::uint64_t hash() const { return h_; }
+
+ private:
+  void raw(std::uint64_t v, int n) {
+    for (int i = 0; i < n; ++i) {
+      h_ ^= (v >> (8 * i)) & 0xff;
+      h_ *= 0x100000001b3ULL;
+    }
+  }
+  std::uint64_t h_ = 0xcbf29ce484222325ULL;
 };
 
 class Reader {
@@ -85,7 +115,8 @@ class Reader {
 
 // Parts 4-6 of the payload: the topologies, the grains' records and their vertices. Formats 1
 // and 2 hold one topology shared by every grain; format 3 a table of them and each grain's index.
-void write_geometry(Writer& w, const Pack& pack, std::uint32_t version) {
+template <class Sink>
+void write_geometry(Sink& w, const Pack& pack, std::uint32_t version) {
   const bool shape_table = version >= 3;
   if (shape_table) w.u64(pack.shapes.size());
   for (const PackShape& shape : pack.shapes) {
@@ -121,9 +152,9 @@ bool single_shape(const Pack& pack) {
 
 std::uint64_t pack_hash(const Pack& pack) {
   // A pack of one topology hashes as it did before format 3, so hashes of existing scenes stay.
-  Writer w;
+  HashWriter w;
   write_geometry(w, pack, single_shape(pack) ? 2 : 3);
-  return fnv1a(w.bytes().data(), w.bytes().size());
+  return w.hash();
 }
 
 std::string pack_hash_hex(const Pack& pack) {
@@ -142,6 +173,9 @@ void write_pack_file(const Pack& pack, const std::filesystem::path& path, std::u
     throw InputError(path.string() + ": pack formats 1 and 2 hold one grain topology; this pack has " +
                      std::to_string(pack.shapes.size()) + " and needs format 3");
   Writer w;
+  std::size_t triangles = 0;
+  for (const PackShape& shape : pack.shapes) triangles += shape.triangles.size();
+  w.reserve(4096 + pack.scene.text.size() + 12 * triangles + 160 * pack.grains.size() + 8 * pack.vertices.size());
   w.str(pack.scene.text);
   w.str(pack.scene.source.string());
   w.u64(pack.scene.seed);
@@ -167,17 +201,15 @@ void write_pack_file(const Pack& pack, const std::filesystem::path& path, std::u
   }
   write_geometry(w, pack, version);
 
-  std::string file(kMagic, 8);
   Writer h;
+  h.bytes().assign(kMagic, 8);
   h.u32(version);
   h.u32(0);
   h.u64(w.bytes().size());
-  file += h.bytes();
-  file += w.bytes();
   Writer c;
   c.u64(fnv1a(w.bytes().data(), w.bytes().size()));
-  file += c.bytes();
-  write_file_atomically(path, file);
+  const std::string pieces[] = {std::move(h.bytes()), std::move(w.bytes()), std::move(c.bytes())};
+  write_file_atomically(path, pieces);
 }
 
 Pack read_pack_file(const std::filesystem::path& path) {

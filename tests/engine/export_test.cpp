@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -1038,6 +1039,111 @@ TEST(ExportVoxels, SameImageWithOneThreadOrMany) {
   EXPECT_TRUE(slurp(dir / "one_labels.raw") == slurp(dir / "many_labels.raw"));
 }
 
+// ---- OBJ and VRML --------------------------------------------------------------------------------
+
+// Numbers of a text line after its first `skip` characters, as from_chars reads them (exact for
+// the shortest round-trip form).
+std::vector<double> numbers_of(const std::string& line, std::size_t skip) {
+  std::vector<double> v;
+  const char* p = line.data() + skip;
+  const char* end = line.data() + line.size();
+  while (p < end) {
+    while (p < end && (*p == ' ' || *p == ',')) ++p;
+    if (p == end) break;
+    double x = 0.0;
+    const auto r = std::from_chars(p, end, x);
+    if (r.ec != std::errc()) break;
+    v.push_back(x);
+    p = r.ptr;
+  }
+  return v;
+}
+
+// (g) What settle3d run writes (write_viewer_files, both files from one pass, streamed run by
+// run) holds every vertex exactly, in grain order, and every face with the right indices: OBJ
+// global and 1-based, VRML per grain and 0-based. The pack has several runs of 128 grains, so
+// runs written out of order would show.
+TEST(ExportViewers, EveryVertexExactAndEveryFaceInGrainOrder) {
+  const Pack& pack = medium_pack();
+  ASSERT_GT(pack.grains.size(), 2u * 128u);  // three runs
+  const TempDir tmp("viewers");
+  write_viewer_files(pack, tmp.path / "p.obj", tmp.path / "p.wrl");
+  EXPECT_EQ(folder_entries(tmp.path), (std::vector<std::string>{"p.obj", "p.wrl"}));
+
+  std::istringstream obj(slurp(tmp.path / "p.obj"));
+  std::vector<double> obj_vertices;
+  std::vector<std::array<double, 3>> obj_faces;
+  std::size_t objects = 0;
+  for (std::string line; std::getline(obj, line);) {
+    if (line.rfind("o grain_", 0) == 0) {
+      EXPECT_EQ(line, "o grain_" + std::to_string(objects++));
+    }
+    if (line.rfind("v ", 0) == 0) {
+      const std::vector<double> v = numbers_of(line, 2);
+      ASSERT_EQ(v.size(), 3u) << line;
+      obj_vertices.insert(obj_vertices.end(), v.begin(), v.end());
+    }
+    if (line.rfind("f ", 0) == 0) {
+      const std::vector<double> f = numbers_of(line, 2);
+      ASSERT_EQ(f.size(), 3u) << line;
+      obj_faces.push_back({f[0], f[1], f[2]});
+    }
+  }
+  EXPECT_EQ(objects, pack.grains.size());
+  EXPECT_TRUE(obj_vertices == pack.vertices);  // bit for bit
+  std::vector<std::array<double, 3>> want_obj, want_vrml;
+  for (std::size_t g = 0; g < pack.grains.size(); ++g)
+    for (const auto& t : pack.triangles_of(g)) {
+      const double first = double(pack.grains[g].first_vertex) + 1.0;
+      want_obj.push_back({first + t[0], first + t[1], first + t[2]});
+      want_vrml.push_back({double(t[0]), double(t[1]), double(t[2])});
+    }
+  EXPECT_TRUE(obj_faces == want_obj);
+
+  std::istringstream wrl(slurp(tmp.path / "p.wrl"));
+  std::vector<double> wrl_vertices;
+  std::vector<std::array<double, 3>> wrl_faces;
+  std::size_t shapes = 0;
+  bool in_points = false, in_faces = false;
+  for (std::string line; std::getline(wrl, line);) {
+    if (line.rfind("DEF grain_", 0) == 0) {
+      EXPECT_EQ(line.substr(0, line.find(' ', 4)), "DEF grain_" + std::to_string(shapes++));
+    }
+    if (line.find("point [") != std::string::npos) { in_points = true; continue; }
+    if (line.find("coordIndex [") != std::string::npos) { in_faces = true; continue; }
+    if (line.find(']') != std::string::npos) { in_points = in_faces = false; continue; }
+    if (in_points) {
+      const std::vector<double> v = numbers_of(line, 0);
+      ASSERT_EQ(v.size(), 3u) << line;
+      wrl_vertices.insert(wrl_vertices.end(), v.begin(), v.end());
+    }
+    if (in_faces) {
+      const std::vector<double> f = numbers_of(line, 0);
+      ASSERT_EQ(f.size(), 4u) << line;
+      EXPECT_EQ(f[3], -1.0);
+      wrl_faces.push_back({f[0], f[1], f[2]});
+    }
+  }
+  EXPECT_EQ(shapes, pack.grains.size());
+  EXPECT_TRUE(wrl_vertices == pack.vertices);
+  EXPECT_TRUE(wrl_faces == want_vrml);
+}
+
+// (h) The two files at once are the bytes the single writers write, whatever the thread count.
+TEST(ExportViewers, SameBytesAsTheSingleWritersWithAnyThreadCount) {
+  const Pack& pack = medium_pack();
+  const TempDir tmp("viewer_threads");
+  write_obj(pack, tmp.path / "single.obj");
+  write_vrml(pack, tmp.path / "single.wrl");
+  const std::string obj = slurp(tmp.path / "single.obj"), wrl = slurp(tmp.path / "single.wrl");
+  for (int threads : {1, 3}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+    write_viewer_files(pack, tmp.path / "both.obj", tmp.path / "both.wrl");
+    EXPECT_TRUE(slurp(tmp.path / "both.obj") == obj) << threads << " threads";
+    EXPECT_TRUE(slurp(tmp.path / "both.wrl") == wrl) << threads << " threads";
+  }
+}
+
 // ---- Atomic writes -------------------------------------------------------------------------------
 
 // (f) Each writer replaces an existing file whole, leaves no temporary file behind, and a refused
@@ -1079,10 +1185,18 @@ TEST(ExportFiles, WritesReplaceWholeFilesAndLeaveNoTemporaries) {
   EXPECT_THROW(write_stl(pack, dir / "missing" / "p.stl"), std::runtime_error);
   EXPECT_THROW(write_stl_ascii(pack, dir / "missing" / "p.stl"), std::runtime_error);
   EXPECT_THROW(write_vtp(pack, dir / "missing" / "p.vtp"), std::runtime_error);
+  EXPECT_THROW(write_viewer_files(pack, dir / "missing" / "p.obj", dir / "missing" / "p.wrl"), std::runtime_error);
   // A target that cannot be replaced (a folder of that name): the temporary file is removed.
   fs::create_directories(dir / "taken.stl" / "inside");
   EXPECT_THROW(write_stl(pack, dir / "taken.stl"), std::runtime_error);
   EXPECT_EQ(folder_entries(dir), (std::vector<std::string>{"p.stl", "p.vtp", "p_ascii.stl", "taken.stl", "v.mhd", "v.raw"}));
+  // The streamed pair: the file that can be written is, whole; the other leaves no temporary.
+  fs::create_directories(dir / "taken.wrl" / "inside");
+  EXPECT_THROW(write_viewer_files(pack, dir / "p.obj", dir / "taken.wrl"), std::runtime_error);
+  EXPECT_EQ(folder_entries(dir),
+            (std::vector<std::string>{"p.obj", "p.stl", "p.vtp", "p_ascii.stl", "taken.stl", "taken.wrl", "v.mhd", "v.raw"}));
+  EXPECT_EQ(slurp(dir / "p.obj").substr(0, 17), "# settle3d pack: ");
+  EXPECT_EQ(slurp(dir / "p.obj").back(), '\n');
 }
 
 }  // namespace

@@ -23,6 +23,10 @@ void write_obj(const Pack& pack, const std::filesystem::path& path);
 // VRML 2.0: one Shape (IndexedFaceSet) per grain, DEF grain_<id>, coloured by grain type.
 void write_vrml(const Pack& pack, const std::filesystem::path& path);
 
+// The two files above, the same bytes, from one pass (each point's numbers formatted once): what
+// settle3d run writes beside the pack.
+void write_viewer_files(const Pack& pack, const std::filesystem::path& obj, const std::filesystem::path& vrml);
+
 // The raw TetGen .poly (piecewise linear complex): every node once, every triangle a facet whose
 // boundary marker is grain id + 1, and a region point (the grain's CG) with attribute grain id + 1.
 // Grains touch in points and overlap by rounding, so TetGen rejects it where they touch; the PLC
