@@ -29,6 +29,15 @@ bool Topology::build_edges() {
     triangle_edges[t][filled[t]++] = id;
     triangle_edges[twin->second][filled[twin->second]++] = id;
   }
+  triangle_edge_corners.assign(triangles.size(), {});
+  for (std::size_t t = 0; t < triangles.size(); ++t)
+    for (int k = 0; k < filled[t]; ++k) {
+      const Edge& e = edges[triangle_edges[t][k]];
+      auto corner = [&](std::uint32_t v) {
+        return static_cast<std::uint8_t>(triangles[t].v[0] == v ? 0 : triangles[t].v[1] == v ? 1 : 2);
+      };
+      triangle_edge_corners[t][k] = {corner(e.v[0]), corner(e.v[1])};
+    }
   return edges.size() * 2 == triangles.size() * 3;
 }
 

@@ -23,11 +23,18 @@ struct Edge {
   std::uint32_t tri[2];  // the two triangles sharing the edge
 };
 
+// Where an edge's ends sit among a triangle's corners: triangle.v[first] == edge.v[0] and
+// triangle.v[second] == edge.v[1].
+struct EdgeCorners {
+  std::uint8_t first, second;
+};
+
 struct Topology {
   std::uint32_t vertex_count = 0;
   std::vector<Triangle> triangles;
   std::vector<Edge> edges;
-  std::vector<std::array<std::uint32_t, 3>> triangle_edges;  // edge ids of each triangle
+  std::vector<std::array<std::uint32_t, 3>> triangle_edges;        // edge ids of each triangle
+  std::vector<std::array<EdgeCorners, 3>> triangle_edge_corners;  // and where their ends sit in it
 
   // Builds the edge list from the triangles; returns false unless every edge is shared by exactly
   // two triangles that run through it in opposite directions (closed and consistently oriented).

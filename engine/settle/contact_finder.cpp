@@ -175,10 +175,13 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
         // touch the other triangle, nor can an edge whose two ends lie beyond it on one side.
         const double md[3] = {d0, d1, d2}, sd[3] = {e0, e1, e2};
         auto far = [&](double x) { return std::fabs(x) > bound; };
-        auto edge_far = [&](const double* dist, const Triangle& t, const Edge& e) {
-          const int i0 = e.v[0] == t.v[0] ? 0 : e.v[0] == t.v[1] ? 1 : 2;
-          const int i1 = e.v[1] == t.v[0] ? 0 : e.v[1] == t.v[1] ? 1 : 2;
-          return (dist[i0] > bound && dist[i1] > bound) || (dist[i0] < -bound && dist[i1] < -bound);
+        auto apart = [&](Vec3 a0, Vec3 a1, Vec3 b0, Vec3 b1) {
+          return std::max(a0.x, a1.x) < std::min(b0.x, b1.x) - bound || std::max(b0.x, b1.x) < std::min(a0.x, a1.x) - bound ||
+                 std::max(a0.y, a1.y) < std::min(b0.y, b1.y) - bound || std::max(b0.y, b1.y) < std::min(a0.y, a1.y) - bound ||
+                 std::max(a0.z, a1.z) < std::min(b0.z, b1.z) - bound || std::max(b0.z, b1.z) < std::min(a0.z, a1.z) - bound;
+        };
+        auto edge_far = [&](const double* dist, EdgeCorners ends) {
+          return (dist[ends.first] > bound && dist[ends.second] > bound) || (dist[ends.first] < -bound && dist[ends.second] < -bound);
         };
         for (int k = 0; k < 3; ++k) {
           // The moving triangle's corners on the settled face, and the settled face's corners
@@ -201,19 +204,26 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
             }
           }
         }
+        // The edges' ends from the corners at hand (the edge table only for a contact).
+        const Vec3 mcorner[3] = {ma, mb, mc}, scorner[3] = {a, b, d};
         for (int ke = 0; ke < 3; ++ke) {
-          const Edge& se = stopo.edges[stopo.triangle_edges[st][ke]];
-          if (edge_far(sd, tri, se)) continue;
-          const Vec3 s0 = settled_[se.v[0]], s1 = settled_[se.v[1]];
+          const EdgeCorners s_ends = stopo.triangle_edge_corners[st][ke];
+          if (edge_far(sd, s_ends)) continue;
+          const Vec3 s0 = scorner[s_ends.first], s1 = scorner[s_ends.second];
           for (int km = 0; km < 3; ++km) {
-            const Edge& me = topo.edges[topo.triangle_edges[mt][km]];
-            if (edge_far(md, mtri, me)) continue;
-            const Vec3 m0 = world_[me.v[0]], m1 = world_[me.v[1]];
+            const EdgeCorners m_ends = topo.triangle_edge_corners[mt][km];
+            if (edge_far(md, m_ends)) continue;
+            const Vec3 m0 = mcorner[m_ends.first], m1 = mcorner[m_ends.second];
+            // Edges whose boxes lie apart by more than the plane bound along an axis are farther
+            // apart than that: no closest points needed (the usual case among the pairs left).
+            if (apart(m0, m1, s0, s1)) continue;
             const kern::ClosestSegments cs = kern::closest_points_segments(m0, m1, s0, s1);
             if (cs.dist2 > tol2) continue;
             // Ends touching are vertex-face contacts, found above.
             if (cs.s <= 0.0 || cs.s >= 1.0 || cs.t <= 0.0 || cs.t >= 1.0) continue;
             // Normal across both edges, out of the settled solid (as the drop's post-selection).
+            const Edge& se = stopo.edges[stopo.triangle_edges[st][ke]];
+            const Edge& me = topo.edges[topo.triangle_edges[mt][km]];
             const Vec3 outward = gv.normal(se.tri[0]) + gv.normal(se.tri[1]);
             const Vec3 s10 = s1 - s0;
             const Vec3 n = kern::edge_contact_normal(m1 - m0, s10, outward, kern::norm(m1 - m0), kern::norm(s10));
