@@ -173,22 +173,27 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
         ++stats_.exact_pairs;
         // The same bound per feature: a corner off the other plane by more than the bound cannot
         // touch the other triangle, nor can an edge whose two ends lie beyond it on one side.
-        const double md[3] = {d0, d1, d2}, sd[3] = {e0, e1, e2};
-        auto far = [&](double x) { return std::fabs(x) > bound; };
+        // Each corner's side of the other plane: 1 beyond +bound, 2 beyond -bound, 0 within.
+        auto side = [&](double x) { return unsigned(x > bound) | unsigned(x < -bound) << 1; };
+        const unsigned mside[3] = {side(d0), side(d1), side(d2)}, sside[3] = {side(e0), side(e1), side(e2)};
         auto apart = [&](Vec3 a0, Vec3 a1, Vec3 b0, Vec3 b1) {
           return std::max(a0.x, a1.x) < std::min(b0.x, b1.x) - bound || std::max(b0.x, b1.x) < std::min(a0.x, a1.x) - bound ||
                  std::max(a0.y, a1.y) < std::min(b0.y, b1.y) - bound || std::max(b0.y, b1.y) < std::min(a0.y, a1.y) - bound ||
                  std::max(a0.z, a1.z) < std::min(b0.z, b1.z) - bound || std::max(b0.z, b1.z) < std::min(a0.z, a1.z) - bound;
         };
-        auto edge_far = [&](const double* dist, EdgeCorners ends) {
-          return (dist[ends.first] > bound && dist[ends.second] > bound) || (dist[ends.first] < -bound && dist[ends.second] < -bound);
+        // The edges of each triangle not wholly beyond the bound on one side, in edge order.
+        auto near_edges = [](const unsigned* sides, const std::array<EdgeCorners, 3>& ends, int* out) {
+          int n = 0;
+          for (int k = 0; k < 3; ++k)
+            if (!(sides[ends[k].first] & sides[ends[k].second])) out[n++] = k;
+          return n;
         };
         for (int k = 0; k < 3; ++k) {
           // The moving triangle's corners on the settled face, and the settled face's corners
           // on the moving triangle. A vertex is met again from each of its triangles; the merge
           // keeps one.
           const Vec3 v = world_[mtri.v[k]];
-          if (!far(md[k]) && inside(v, sbt)) {
+          if (mside[k] == 0 && inside(v, sbt)) {
             const kern::ClosestPoint q = kern::closest_point_triangle(v, a, b, d);
             if (q.dist2 <= tol2) {
               add(raw_, 0.5 * (v + q.point), sn, ContactKind::grain, g, false);
@@ -196,7 +201,7 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
             }
           }
           const Vec3 w = settled_[tri.v[k]];
-          if (!far(sd[k]) && inside(w, tri_box_[mt])) {
+          if (sside[k] == 0 && inside(w, tri_box_[mt])) {
             const kern::ClosestPoint q = kern::closest_point_triangle(w, ma, mb, mc);
             if (q.dist2 <= tol2) {
               add(raw_, 0.5 * (w + q.point), -1.0 * mn, ContactKind::grain, g, true);
@@ -206,13 +211,16 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
         }
         // The edges' ends from the corners at hand (the edge table only for a contact).
         const Vec3 mcorner[3] = {ma, mb, mc}, scorner[3] = {a, b, d};
-        for (int ke = 0; ke < 3; ++ke) {
+        int s_edges[3], m_edges[3];
+        const int s_near = near_edges(sside, stopo.triangle_edge_corners[st], s_edges);
+        const int m_near = s_near == 0 ? 0 : near_edges(mside, topo.triangle_edge_corners[mt], m_edges);
+        for (int i = 0; i < s_near; ++i) {
+          const int ke = s_edges[i];
           const EdgeCorners s_ends = stopo.triangle_edge_corners[st][ke];
-          if (edge_far(sd, s_ends)) continue;
           const Vec3 s0 = scorner[s_ends.first], s1 = scorner[s_ends.second];
-          for (int km = 0; km < 3; ++km) {
+          for (int j = 0; j < m_near; ++j) {
+            const int km = m_edges[j];
             const EdgeCorners m_ends = topo.triangle_edge_corners[mt][km];
-            if (edge_far(md, m_ends)) continue;
             const Vec3 m0 = mcorner[m_ends.first], m1 = mcorner[m_ends.second];
             // Edges whose boxes lie apart by more than the plane bound along an axis are farther
             // apart than that: no closest points needed (the usual case among the pairs left).
