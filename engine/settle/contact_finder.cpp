@@ -116,6 +116,7 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
   const kern::BoxColumns near_boxes{near_box_[0].data(), near_box_[1].data(), near_box_[2].data(),
                                     near_box_[3].data(), near_box_[4].data(), near_box_[5].data()};
   near_hit_.resize(near_.size());
+  hit_.resize(near_.size());
   ++stats_.visited_grains;
   const double tol2 = tol_ * tol_;
   const double bound = 2.0 * tol_;
@@ -152,15 +153,23 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
       // The moving triangles whose boxes meet this one, in ascending order (the order of the
       // contacts): batched box tests, or one by one with the reference kernels and for short
       // lists (where the batch's set-up costs more than it saves).
+      // Their positions in near_ are listed without a branch per box (hits are unpredictable).
+      std::size_t hits = 0;
       if (batched_ && near_.size() >= kBatchedBoxes) {
         const double lo[3] = {sb.lo.x, sb.lo.y, sb.lo.z}, hi[3] = {sb.hi.x, sb.hi.y, sb.hi.z};
         kern::boxes_overlapping(near_boxes, near_.size(), lo, hi, near_hit_.data(), isa_);
+        for (std::size_t i = 0; i < near_.size(); ++i) {
+          hit_[hits] = static_cast<std::uint32_t>(i);
+          hits += near_hit_[i] != 0.0;
+        }
       } else {
-        for (std::size_t i = 0; i < near_.size(); ++i) near_hit_[i] = tri_box_[near_[i]].overlaps(sb) ? 1.0 : 0.0;
+        for (std::size_t i = 0; i < near_.size(); ++i) {
+          hit_[hits] = static_cast<std::uint32_t>(i);
+          hits += tri_box_[near_[i]].overlaps(sb);
+        }
       }
-      for (std::size_t ni = 0; ni < near_.size(); ++ni) {
-        if (near_hit_[ni] == 0.0) continue;
-        const std::uint32_t mt = near_[ni];
+      for (std::size_t h = 0; h < hits; ++h) {
+        const std::uint32_t mt = near_[hit_[h]];
         const Triangle& mtri = topo.triangles[mt];
         const Vec3 ma = world_[mtri.v[0]], mb = world_[mtri.v[1]], mc = world_[mtri.v[2]];
         ++stats_.bounded_pairs;

@@ -60,6 +60,7 @@ class ContactFinder {
   std::vector<std::uint32_t> near_;  // moving triangles in the overlap with the settled grain
   std::vector<double> near_box_[6];   // their boxes, lo x y z then hi x y z
   std::vector<double> near_hit_;      // which meet the settled triangle at hand
+  std::vector<std::uint32_t> hit_;    // and where those are in near_
   bool batched_;
   kern::Isa isa_;
   std::vector<Vec3> settled_;  // the settled grain's vertices in hand, valid where stamped
