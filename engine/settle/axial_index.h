@@ -51,9 +51,15 @@ class AxialIndex {
   void visit(const FeatureExtent& q, double tol, double turn, F&& f) {
     std::size_t first, last;
     if (!test(q, tol, turn, first, last)) return;
+    // The survivors first listed without a branch per entry (which pass is unpredictable).
     const double* pass = pass_.data();
-    for (std::size_t i = first; i < last; ++i)
-      if (pass[i - first] != 0.0) f(item_[i]);
+    std::uint32_t* hits = hits_.data();
+    std::size_t n = 0;
+    for (std::size_t i = first; i < last; ++i) {
+      hits[n] = item_[i];
+      n += pass[i - first] != 0.0;
+    }
+    for (std::size_t k = 0; k < n; ++k) f(hits[k]);
   }
 
  private:
@@ -65,7 +71,10 @@ class AxialIndex {
     last = start_[bucket(b) + 1];
     const bool q_full = q.arc.full;
     const double qlo = q_full ? 0.0 : wrapped(q.arc.lo), qspan = q_full ? 0.0 : q.arc.span;
-    if (pass_.size() < last - first) pass_.resize(last - first);
+    if (pass_.size() < last - first) {
+      pass_.resize(last - first);
+      hits_.resize(last - first);
+    }
     scan(first, last, a, b, q.rlo - tol, q.rhi + tol, q_full ? 1.0 : 0.0, qlo, qspan, turn);
     return true;
   }
@@ -132,6 +141,7 @@ class AxialIndex {
   std::vector<std::uint32_t> item_;
   std::vector<std::size_t> start_;  // bucket b holds entries [start_[b], start_[b + 1])
   std::vector<double> pass_;
+  std::vector<std::uint32_t> hits_;  // scratch of visit()
   std::vector<std::size_t> fill_;  // scratch of build()
   std::size_t buckets_ = 1;
   double zmin_ = 0.0, inv_width_ = 0.0, reach_ = 0.0;
