@@ -10,6 +10,9 @@
 // the first contact).
 #pragma once
 
+#include <algorithm>
+#include <array>
+#include <cstddef>
 #include <vector>
 
 #include "finite_volume_grid.h"
@@ -27,6 +30,7 @@ class GridView {
   void begin(std::uint32_t snapshot, QueryLog* log) {
     snapshot_ = snapshot;
     log_ = log;
+    for (Cached& c : cached_) c.valid = false;
   }
 
   // Candidate grains whose bounds meet q (ascending id, periodic images as offsets); the region
@@ -36,7 +40,30 @@ class GridView {
     search(q, out);
   }
   // The same without recording: the caller records the region its result depends on.
-  void search(const Aabb& q, std::vector<CandidateGrain>& out) const { grid_.query(q, store_, out, snapshot_); }
+  //
+  // A query inside one of the last few boxes searched (the contact search after a turn lies in
+  // the sphere the turn's sweep searched) filters that answer instead of walking the grid: the
+  // grid's answer is exactly the grains below the snapshot whose bounds meet the box, by the
+  // same test, so the filtered list is the same list in the same order.
+  void search(const Aabb& q, std::vector<CandidateGrain>& out) {
+    // The grains it can see: the snapshot's, or all of them while grains are still added (a
+    // view without a snapshot), so an answer is only reused while that count stands.
+    const std::uint32_t visible = std::min(snapshot_, store_.size());
+    for (const Cached& c : cached_) {
+      if (!c.valid || c.visible != visible || !contains(c.box, q)) continue;
+      for (const CandidateGrain& g : c.grains)
+        if (store_.grain(g.id).bounds.overlaps(q.translated(-g.offset))) out.push_back(g);
+      return;
+    }
+    const std::size_t first = out.size();
+    grid_.query(q, store_, out, snapshot_);
+    Cached& c = cached_[next_];
+    next_ = (next_ + 1) % kCached;
+    c.valid = true;
+    c.visible = visible;
+    c.box = q;
+    c.grains.assign(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
+  }
   void record(const Aabb& region) {
     if (log_) log_->push_back(region);
   }
@@ -46,8 +73,22 @@ class GridView {
   std::uint32_t snapshot() const { return snapshot_; }
 
  private:
+  static bool contains(const Aabb& outer, const Aabb& inner) {
+    return outer.lo.x <= inner.lo.x && outer.lo.y <= inner.lo.y && outer.lo.z <= inner.lo.z &&
+           inner.hi.x <= outer.hi.x && inner.hi.y <= outer.hi.y && inner.hi.z <= outer.hi.z;
+  }
+  struct Cached {
+    bool valid = false;
+    std::uint32_t visible = 0;
+    Aabb box;
+    std::vector<CandidateGrain> grains;
+  };
+  static constexpr std::size_t kCached = 4;
+
   const FiniteVolumeGrid& grid_;
   const SettledStore& store_;
+  std::array<Cached, kCached> cached_;
+  std::size_t next_ = 0;
   std::uint32_t snapshot_ = kAllGrains;
   QueryLog* log_ = nullptr;
 };

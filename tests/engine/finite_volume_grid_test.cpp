@@ -3,13 +3,15 @@
 // finder, the sweep and the drop see only what the grid returns, so a grain missed at a level's
 // edge would be passed through by the grain in motion. Checked against a scan of every grain, on
 // grains from 0.01 to 0.35 mm across (four levels), in walled and periodic boxes, with queries of
-// every size, near the sides, above the grid and at a snapshot limit.
+// every size, near the sides, above the grid and at a snapshot limit; and a pathway's view of it
+// (grid_view.h), which answers boxes inside one it searched from that answer.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <random>
 
 #include "finite_volume_grid.h"
+#include "grid_view.h"
 #include "icosphere.h"
 #include "kernels/periodic_images.h"
 #include "settled_store.h"
@@ -67,6 +69,38 @@ void check_grid(bool periodic) {
       ASSERT_EQ(found[i].id, expected[i].id) << "query " << q;
       ASSERT_EQ(found[i].offset.x, expected[i].offset.x) << "query " << q;
       ASSERT_EQ(found[i].offset.z, expected[i].offset.z) << "query " << q;
+    }
+  }
+
+  // A pathway's view answers a box inside one it searched before from that answer: the same
+  // grains in the same order as the grid's own query, and nothing from before a new snapshot.
+  GridView view(grid, store);
+  for (int q = 0; q < 600; ++q) {
+    const std::uint32_t snapshot = q % 4 == 0 ? std::uint32_t(u(rng) * n) : kAllGrains;
+    view.begin(snapshot, nullptr);
+    const double half = q % 2 == 0 ? 0.1 : 0.5;
+    const Vec3 c{-0.3 + 3.6 * u(rng), -0.2 + 7.0 * u(rng), -0.3 + 3.6 * u(rng)};
+    const Aabb outer{c - Vec3{half, half, half}, c + Vec3{half, half, half}};
+    for (int k = 0; k < 6; ++k) {
+      // Boxes inside the first (the answer filtered), straddling it, or the first again.
+      Aabb inner = outer;
+      if (k > 0) {
+        const double h = half * (0.05 + 0.6 * u(rng));
+        const double reach = k == 5 ? 1.5 : 1.0;  // the last one pokes out of the outer box
+        const Vec3 d{(2.0 * u(rng) - 1.0) * (half - h) * reach, (2.0 * u(rng) - 1.0) * (half - h) * reach,
+                     (2.0 * u(rng) - 1.0) * (half - h) * reach};
+        inner = Aabb{c + d - Vec3{h, h, h}, c + d + Vec3{h, h, h}};
+      }
+      found.clear();
+      view.search(inner, found);
+      expected.clear();
+      grid.query(inner, store, expected, snapshot);
+      ASSERT_EQ(found.size(), expected.size()) << "view query " << q << "." << k;
+      for (std::size_t i = 0; i < found.size(); ++i) {
+        ASSERT_EQ(found[i].id, expected[i].id) << "view query " << q << "." << k;
+        ASSERT_EQ(found[i].offset.x, expected[i].offset.x) << "view query " << q << "." << k;
+        ASSERT_EQ(found[i].offset.z, expected[i].offset.z) << "view query " << q << "." << k;
+      }
     }
   }
 }
