@@ -16,6 +16,7 @@ settle3d_test(kernel_tests
   kernels/rotation_kernels_test.cpp
   kernels/tet_quality_test.cpp
   kernels/fast_atan2_test.cpp
+  kernels/triangle_normals_test.cpp
 )
 
 # The engine's tests see the layers' internal headers (they link the libraries themselves).

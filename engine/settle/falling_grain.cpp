@@ -1,5 +1,7 @@
 #include "falling_grain.h"
 
+#include "kernels/triangle_normals.h"
+
 namespace s3d {
 
 FallingGrain::FallingGrain(const GrainSpec& spec, const Topology& topology)
@@ -18,9 +20,14 @@ void FallingGrain::set_pose(const Eigen::Quaterniond& orientation, Vec3 cg) {
     offsets_[i] = rotation.apply(proto[i]);
     offset_bounds_.grow(offsets_[i]);
   }
-  normals_.resize(topology_->triangles.size());
-  for (std::size_t t = 0; t < normals_.size(); ++t)
-    normals_[t] = triangle_normal(offsets_, topology_->triangles[t]);
+  const std::size_t n = topology_->triangles.size();
+  normals_.resize(n);
+  normal_columns_.resize(3 * n);
+  // The same normals as triangle_normal(offsets_, triangle), batched (kernels/triangle_normals.h).
+  static_assert(sizeof(Triangle) == 3 * sizeof(std::uint32_t));
+  static const kern::Isa isa = kern::best_isa();
+  kern::triangle_normals(offsets_.data(), &topology_->triangles[0].v[0], n, normal_columns_.data(),
+                         normal_columns_.data() + n, normal_columns_.data() + 2 * n, normals_.data(), isa);
 }
 
 void FallingGrain::world_vertices(std::vector<Vec3>& out) const {

@@ -47,6 +47,7 @@ class FallingGrain {
   Vec3 cg_{0.0, kUnplaced, 0.0};
   std::vector<Vec3> offsets_;
   std::vector<Vec3> normals_;
+  std::vector<double> normal_columns_;  // scratch of set_pose
   Aabb offset_bounds_;
 };
 
