@@ -152,8 +152,8 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
       const Vec3 sn = gv.normal(st);
       // The moving triangles whose boxes meet this one, in ascending order (the order of the
       // contacts): batched box tests, or one by one with the reference kernels and for short
-      // lists (where the batch's set-up costs more than it saves).
-      // Their positions in near_ are listed without a branch per box (hits are unpredictable).
+      // lists (where the batch's set-up costs more than it saves). Their positions in near_ are
+      // listed without a branch per box: which boxes meet is unpredictable.
       std::size_t hits = 0;
       if (batched_ && near_.size() >= kBatchedBoxes) {
         const double lo[3] = {sb.lo.x, sb.lo.y, sb.lo.z}, hi[3] = {sb.hi.x, sb.hi.y, sb.hi.z};
@@ -181,8 +181,8 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
         if (std::min({e0, e1, e2}) > bound || std::max({e0, e1, e2}) < -bound) continue;
         ++stats_.exact_pairs;
         // The same bound per feature: a corner off the other plane by more than the bound cannot
-        // touch the other triangle, nor can an edge whose two ends lie beyond it on one side.
-        // Each corner's side of the other plane: 1 beyond +bound, 2 beyond -bound, 0 within.
+        // touch the other triangle, nor can an edge whose two ends lie beyond it on one side. So
+        // each corner gets its side of the other plane: 1 beyond +bound, 2 beyond -bound, 0 within.
         auto side = [&](double x) { return unsigned(x > bound) | unsigned(x < -bound) << 1; };
         const unsigned mside[3] = {side(d0), side(d1), side(d2)}, sside[3] = {side(e0), side(e1), side(e2)};
         auto apart = [&](Vec3 a0, Vec3 a1, Vec3 b0, Vec3 b1) {
