@@ -12,7 +12,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -50,27 +49,20 @@ class GridView {
     // The grains it can see: the snapshot's, or all of them while grains are still added (a
     // view without a snapshot), so an answer is only reused while that count stands.
     const std::uint32_t visible = std::min(snapshot_, store_.size());
-    auto filter = [&](const Cached& c) {
-      for (const CandidateGrain& g : c.grains)
-        if (store_.grain(g.id).bounds.overlaps(q.translated(-g.offset))) out.push_back(g);
-    };
     for (const Cached& c : cached_) {
       if (!c.valid || c.visible != visible || !contains(c.box, q)) continue;
-      filter(c);
+      for (const CandidateGrain& g : c.grains)
+        if (store_.grain(g.id).bounds.overlaps(q.translated(-g.offset))) out.push_back(g);
       return;
     }
-    // The walk answers a box grown by a share of the asked one's size, so that the next boxes of
-    // a grain turning by a facet or two still lie inside it.
-    const Vec3 extent = q.hi - q.lo;
-    const double grow = kGrowth * std::max({extent.x, extent.y, extent.z});
+    const std::size_t first = out.size();
+    grid_.query(q, store_, out, snapshot_);
     Cached& c = cached_[next_];
     next_ = (next_ + 1) % kCached;
     c.valid = true;
     c.visible = visible;
-    c.box = grow > 0.0 && std::isfinite(grow) ? q.expanded(grow) : q;
-    c.grains.clear();
-    grid_.query(c.box, store_, c.grains, snapshot_);
-    filter(c);
+    c.box = q;
+    c.grains.assign(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
   }
   void record(const Aabb& region) {
     if (log_) log_->push_back(region);
@@ -92,7 +84,6 @@ class GridView {
     std::vector<CandidateGrain> grains;
   };
   static constexpr std::size_t kCached = 4;
-  static constexpr double kGrowth = 0.25;
 
   const FiniteVolumeGrid& grid_;
   const SettledStore& store_;
