@@ -4,7 +4,8 @@
 // pairs are built around actual contacts), then in a sparse-hit case (scattered as preselection
 // leaves them, most miss); the ns_per_pair and hit_fraction counters, and at the end a table of
 // batch / scalar ratios per kernel and case. The batched kernels run with the widest instruction
-// set this CPU has (BM_*BatchSse2 also with the baseline one).
+// set this CPU has (BM_*BatchSse2 also with the baseline one). Last, the falling grain's face
+// normals (one per triangle after each turn), the scalar loop against the batched one.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -18,6 +19,7 @@
 #include "kernels/rotation_batch.h"
 #include "kernels/rotation_contact.h"
 #include "kernels/simd_isa.h"
+#include "kernels/triangle_normals.h"
 #include "kernels/vertical_edge_edge.h"
 #include "kernels/vertical_point_triangle.h"
 
@@ -282,6 +284,50 @@ void rotation_edge_edge_batch(benchmark::State& state, s3d::kern::Isa isa) {
 void BM_RotationEdgeEdgeBatch(benchmark::State& state) { rotation_edge_edge_batch(state, s3d::kern::best_isa()); }
 void BM_RotationEdgeEdgeBatchSse2(benchmark::State& state) { rotation_edge_edge_batch(state, s3d::kern::Isa::baseline); }
 
+// --- The falling grain's normals (kernels/triangle_normals.h) ------------------------------
+// One per triangle after every turn; a "pair" here is a triangle. No hits to be dense or sparse:
+// both cases are the same 1024 triangles over 600 points.
+struct NormalsInput {
+  std::vector<Vec3> points;
+  std::vector<std::uint32_t> corners;
+};
+NormalsInput normals_input() {
+  std::mt19937_64 rng(7);
+  NormalsInput in;
+  for (int i = 0; i < 600; ++i) in.points.push_back({uniform(rng, -0.3, 0.3), uniform(rng, -0.3, 0.3), uniform(rng, -0.3, 0.3)});
+  for (std::size_t t = 0; t < 3 * kPairs; ++t) in.corners.push_back(static_cast<std::uint32_t>(rng() % in.points.size()));
+  return in;
+}
+
+void BM_TriangleNormalsScalar(benchmark::State& state) {
+  const NormalsInput in = normals_input();
+  std::vector<Vec3> normals(kPairs);
+  for (auto _ : state) {
+    for (std::size_t t = 0; t < kPairs; ++t) {
+      const Vec3 a = in.points[in.corners[3 * t]], b = in.points[in.corners[3 * t + 1]], c = in.points[in.corners[3 * t + 2]];
+      normals[t] = s3d::kern::normalized(s3d::kern::cross(b - a, c - a));
+    }
+    benchmark::DoNotOptimize(normals.data());
+    benchmark::ClobberMemory();
+  }
+  counters(state, double(kPairs));
+}
+
+void triangle_normals_batch(benchmark::State& state, s3d::kern::Isa isa) {
+  const NormalsInput in = normals_input();
+  std::vector<Vec3> normals(kPairs);
+  std::vector<double> scratch(3 * kPairs);
+  for (auto _ : state) {
+    s3d::kern::triangle_normals(in.points.data(), in.corners.data(), kPairs, scratch.data(), scratch.data() + kPairs,
+                                scratch.data() + 2 * kPairs, normals.data(), isa);
+    benchmark::DoNotOptimize(normals.data());
+    benchmark::ClobberMemory();
+  }
+  counters(state, double(kPairs));
+}
+void BM_TriangleNormalsBatch(benchmark::State& state) { triangle_normals_batch(state, s3d::kern::best_isa()); }
+void BM_TriangleNormalsBatchSse2(benchmark::State& state) { triangle_normals_batch(state, s3d::kern::Isa::baseline); }
+
 // Dense first, the sparse case last.
 #define S3D_KERNEL_BENCH(name) BENCHMARK(name)->Arg(kDense)->Arg(kSparse)
 S3D_KERNEL_BENCH(BM_VerticalPointTriangleScalar);
@@ -296,6 +342,9 @@ S3D_KERNEL_BENCH(BM_RotationPointTriangleBatchSse2);
 S3D_KERNEL_BENCH(BM_RotationEdgeEdgeScalar);
 S3D_KERNEL_BENCH(BM_RotationEdgeEdgeBatch);
 S3D_KERNEL_BENCH(BM_RotationEdgeEdgeBatchSse2);
+S3D_KERNEL_BENCH(BM_TriangleNormalsScalar);
+S3D_KERNEL_BENCH(BM_TriangleNormalsBatch);
+S3D_KERNEL_BENCH(BM_TriangleNormalsBatchSse2);
 
 // Console output as usual, then scalar / batch per kernel and case (from the median when
 // repetitions are asked for, else the single run).
@@ -317,7 +366,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     std::printf("\nscalar / batch (ns per pair), higher is better for the batch:\n");
     std::printf("%-28s %-8s %10s %10s %10s %8s %8s\n", "kernel", "case", "scalar", "batch", "batch-sse2", "ratio",
                 "sse2");
-    for (const char* k : {"VerticalPointTriangle", "VerticalEdgeEdge", "RotationPointTriangle", "RotationEdgeEdge"})
+    for (const char* k : {"VerticalPointTriangle", "VerticalEdgeEdge", "RotationPointTriangle", "RotationEdgeEdge",
+                          "TriangleNormals"})
       for (int c : {kDense, kSparse}) {
         const std::string base = std::string("BM_") + k;
         const double s = ns_[base + "Scalar"][c], b = ns_[base + "Batch"][c], b2 = ns_[base + "BatchSse2"][c];
