@@ -21,21 +21,18 @@ inline void append_number(std::string& out, unsigned long long v) {
   out.append(buf, r.ptr);
 }
 
-// `before`, x, y, z (space-separated) and `after`, with one size check for the line instead of
-// one per piece: the exports' vertex lines, the bulk of their text.
-inline void append_point_line(std::string& out, std::string_view before, const std::array<double, 3>& v,
-                              std::string_view after) {
+// x, y and z, space-separated, with one size check for the three instead of one per piece: the
+// exports' points, the bulk of their text.
+inline void append_xyz(std::string& out, const std::array<double, 3>& v) {
   constexpr std::size_t kNumber = 24;  // the longest shortest-form double: -d.ddddddddddddddddde-ddd
   const std::size_t at = out.size();
-  out.resize(at + before.size() + 3 * (kNumber + 1) + after.size());
+  out.resize(at + 3 * (kNumber + 1));
   char* p = out.data() + at;
   char* const end = out.data() + out.size();
-  p += before.copy(p, before.size());
   for (int k = 0; k < 3; ++k) {
     if (k > 0) *p++ = ' ';
     p = std::to_chars(p, end, v[k]).ptr;
   }
-  p += after.copy(p, after.size());
   out.resize(static_cast<std::size_t>(p - out.data()));
 }
 

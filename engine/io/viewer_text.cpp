@@ -11,7 +11,7 @@ void PointText::format(const Pack& pack, std::size_t grain) {
   text_.clear();
   end_.clear();
   for (std::uint32_t i = 0; i < pack.vertex_count(grain); ++i) {
-    append_point_line(text_, "", pack.vertex(grain, i), "");
+    append_xyz(text_, pack.vertex(grain, i));
     end_.push_back(static_cast<std::uint32_t>(text_.size()));
   }
 }

@@ -17,12 +17,12 @@ constexpr char kMagic[8] = {'S', 'E', 'T', 'T', 'L', 'E', '3', 'D'};
 constexpr std::size_t kHeaderSize = 8 + 4 + 4 + 8;  // magic, version, reserved, payload length
 
 // FNV-1a, 64 bit: simple, byte-order free, good enough to catch corruption (not an adversary).
+constexpr std::uint64_t kFnvOffset = 0xcbf29ce484222325ULL;
+std::uint64_t fnv1a_step(std::uint64_t h, unsigned char byte) { return (h ^ byte) * 0x100000001b3ULL; }
+
 std::uint64_t fnv1a(const char* data, std::size_t n) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 0x100000001b3ULL;
-  }
+  std::uint64_t h = kFnvOffset;
+  for (std::size_t i = 0; i < n; ++i) h = fnv1a_step(h, static_cast<unsigned char>(data[i]));
   return h;
 }
 
@@ -67,12 +67,9 @@ class HashWriter {
 
  private:
   void raw(std::uint64_t v, int n) {
-    for (int i = 0; i < n; ++i) {
-      h_ ^= (v >> (8 * i)) & 0xff;
-      h_ *= 0x100000001b3ULL;
-    }
+    for (int i = 0; i < n; ++i) h_ = fnv1a_step(h_, static_cast<unsigned char>((v >> (8 * i)) & 0xff));
   }
-  std::uint64_t h_ = 0xcbf29ce484222325ULL;
+  std::uint64_t h_ = kFnvOffset;
 };
 
 class Reader {

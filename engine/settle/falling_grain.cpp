@@ -23,7 +23,9 @@ void FallingGrain::set_pose(const Eigen::Quaterniond& orientation, Vec3 cg) {
   const std::size_t n = topology_->triangles.size();
   normals_.resize(n);
   normal_columns_.resize(3 * n);
-  // The same normals as triangle_normal(offsets_, triangle), batched (kernels/triangle_normals.h).
+  // The same normals as triangle_normal(offsets_, triangle), batched (kernels/triangle_normals.h)
+  // on the widest instruction set the CPU has: every set gives the same bits, so --kernels (which
+  // picks the contact kernels) has nothing to choose here.
   static_assert(sizeof(Triangle) == 3 * sizeof(std::uint32_t));
   static const kern::Isa isa = kern::best_isa();
   kern::triangle_normals(offsets_.data(), &topology_->triangles[0].v[0], n, normal_columns_.data(),
