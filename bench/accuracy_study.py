@@ -133,7 +133,7 @@ def main():
 
     # Kernel variants first (same pack, other speed; seed 1), so that a study stopped during the
     # slow levels has them.
-    variants = ["batched", "batched-sse2", "batched-avx2", "reference"]
+    variants = ["batched", "batched-sse2", "batched-avx2", "batched-avx512", "reference"]
     vrows = []
     for level in span(args.variants):
         scene = scene_at(level, args.out)

@@ -4,7 +4,7 @@
 // pairs are built around actual contacts), then in a sparse-hit case (scattered as preselection
 // leaves them, most miss); the ns_per_pair and hit_fraction counters, and at the end a table of
 // batch / scalar ratios per kernel and case. The batched kernels run with the widest instruction
-// set this CPU has (BM_*BatchSse2 also with the baseline one). Last, the falling grain's face
+// set this CPU has (BM_*BatchAvx2 also with AVX2, BM_*BatchSse2 with the baseline one). Last, the falling grain's face
 // normals (one per triangle after each turn), the scalar loop against the batched one.
 #include <benchmark/benchmark.h>
 
@@ -90,6 +90,7 @@ void BM_VerticalPointTriangleScalar(benchmark::State& state) {
 }
 
 void vertical_point_triangle_batch(benchmark::State& state, s3d::kern::Isa isa) {
+  if (!s3d::kern::cpu_has(isa)) return state.SkipWithError("this CPU does not run this instruction set");
   const Columns t = vertical_triangles(int(state.range(0)));
   const s3d::kern::TriangleSoA soa{t.c[0].data(), t.c[1].data(), t.c[2].data(), t.c[3].data(), t.c[4].data(),
                                    t.c[5].data(), t.c[6].data(), t.c[7].data(), t.c[8].data()};
@@ -106,6 +107,7 @@ void vertical_point_triangle_batch(benchmark::State& state, s3d::kern::Isa isa) 
 }
 void BM_VerticalPointTriangleBatch(benchmark::State& state) { vertical_point_triangle_batch(state, s3d::kern::best_isa()); }
 void BM_VerticalPointTriangleBatchSse2(benchmark::State& state) { vertical_point_triangle_batch(state, s3d::kern::Isa::baseline); }
+void BM_VerticalPointTriangleBatchAvx2(benchmark::State& state) { vertical_point_triangle_batch(state, s3d::kern::Isa::avx2); }
 
 void BM_VerticalEdgeEdgeScalar(benchmark::State& state) {
   const Columns t = vertical_triangles(int(state.range(0)));
@@ -123,6 +125,7 @@ void BM_VerticalEdgeEdgeScalar(benchmark::State& state) {
 }
 
 void vertical_edge_edge_batch(benchmark::State& state, s3d::kern::Isa isa) {
+  if (!s3d::kern::cpu_has(isa)) return state.SkipWithError("this CPU does not run this instruction set");
   const Columns t = vertical_triangles(int(state.range(0)));
   const s3d::kern::SegmentSoA soa{t.c[0].data(), t.c[1].data(), t.c[2].data(), t.c[3].data(), t.c[4].data(), t.c[5].data()};
   std::vector<double> out(kPairs);
@@ -138,6 +141,7 @@ void vertical_edge_edge_batch(benchmark::State& state, s3d::kern::Isa isa) {
 }
 void BM_VerticalEdgeEdgeBatch(benchmark::State& state) { vertical_edge_edge_batch(state, s3d::kern::best_isa()); }
 void BM_VerticalEdgeEdgeBatchSse2(benchmark::State& state) { vertical_edge_edge_batch(state, s3d::kern::Isa::baseline); }
+void BM_VerticalEdgeEdgeBatchAvx2(benchmark::State& state) { vertical_edge_edge_batch(state, s3d::kern::Isa::avx2); }
 
 // --- Rotation about z ----------------------------------------------------------------------
 // Frame of eq. 7/8: the moving features turn about z (sense +1) by up to kMaxAngle. Dense: each
@@ -228,6 +232,7 @@ void BM_RotationPointTriangleScalar(benchmark::State& state) {
 }
 
 void rotation_point_triangle_batch(benchmark::State& state, s3d::kern::Isa isa) {
+  if (!s3d::kern::cpu_has(isa)) return state.SkipWithError("this CPU does not run this instruction set");
   const Columns t = rotation_point_lanes(int(state.range(0)));
   std::vector<double> angle(kPairs), keep(kPairs);
   s3d::kern::rotation_point_triangle_batch(point_lanes(t), kPairs, 1.0, kMaxAngle, angle.data(), keep.data(), isa);
@@ -246,6 +251,7 @@ void rotation_point_triangle_batch(benchmark::State& state, s3d::kern::Isa isa) 
 }
 void BM_RotationPointTriangleBatch(benchmark::State& state) { rotation_point_triangle_batch(state, s3d::kern::best_isa()); }
 void BM_RotationPointTriangleBatchSse2(benchmark::State& state) { rotation_point_triangle_batch(state, s3d::kern::Isa::baseline); }
+void BM_RotationPointTriangleBatchAvx2(benchmark::State& state) { rotation_point_triangle_batch(state, s3d::kern::Isa::avx2); }
 
 void BM_RotationEdgeEdgeScalar(benchmark::State& state) {
   const Columns t = rotation_edge_lanes(int(state.range(0)));
@@ -265,6 +271,7 @@ void BM_RotationEdgeEdgeScalar(benchmark::State& state) {
 }
 
 void rotation_edge_edge_batch(benchmark::State& state, s3d::kern::Isa isa) {
+  if (!s3d::kern::cpu_has(isa)) return state.SkipWithError("this CPU does not run this instruction set");
   const Columns t = rotation_edge_lanes(int(state.range(0)));
   std::vector<double> angle(kPairs), keep(kPairs);
   s3d::kern::rotation_edge_edge_batch(edge_lanes(t), kPairs, 1.0, kMaxAngle, angle.data(), keep.data(), isa);
@@ -283,6 +290,7 @@ void rotation_edge_edge_batch(benchmark::State& state, s3d::kern::Isa isa) {
 }
 void BM_RotationEdgeEdgeBatch(benchmark::State& state) { rotation_edge_edge_batch(state, s3d::kern::best_isa()); }
 void BM_RotationEdgeEdgeBatchSse2(benchmark::State& state) { rotation_edge_edge_batch(state, s3d::kern::Isa::baseline); }
+void BM_RotationEdgeEdgeBatchAvx2(benchmark::State& state) { rotation_edge_edge_batch(state, s3d::kern::Isa::avx2); }
 
 // --- The falling grain's normals (kernels/triangle_normals.h) ------------------------------
 // One per triangle after every turn; a "pair" here is a triangle. No hits to be dense or sparse:
@@ -314,6 +322,7 @@ void BM_TriangleNormalsScalar(benchmark::State& state) {
 }
 
 void triangle_normals_batch(benchmark::State& state, s3d::kern::Isa isa) {
+  if (!s3d::kern::cpu_has(isa)) return state.SkipWithError("this CPU does not run this instruction set");
   const NormalsInput in = normals_input();
   std::vector<Vec3> normals(kPairs);
   std::vector<double> scratch(3 * kPairs);
@@ -327,24 +336,30 @@ void triangle_normals_batch(benchmark::State& state, s3d::kern::Isa isa) {
 }
 void BM_TriangleNormalsBatch(benchmark::State& state) { triangle_normals_batch(state, s3d::kern::best_isa()); }
 void BM_TriangleNormalsBatchSse2(benchmark::State& state) { triangle_normals_batch(state, s3d::kern::Isa::baseline); }
+void BM_TriangleNormalsBatchAvx2(benchmark::State& state) { triangle_normals_batch(state, s3d::kern::Isa::avx2); }
 
 // Dense first, the sparse case last.
 #define S3D_KERNEL_BENCH(name) BENCHMARK(name)->Arg(kDense)->Arg(kSparse)
 S3D_KERNEL_BENCH(BM_VerticalPointTriangleScalar);
 S3D_KERNEL_BENCH(BM_VerticalPointTriangleBatch);
 S3D_KERNEL_BENCH(BM_VerticalPointTriangleBatchSse2);
+S3D_KERNEL_BENCH(BM_VerticalPointTriangleBatchAvx2);
 S3D_KERNEL_BENCH(BM_VerticalEdgeEdgeScalar);
 S3D_KERNEL_BENCH(BM_VerticalEdgeEdgeBatch);
 S3D_KERNEL_BENCH(BM_VerticalEdgeEdgeBatchSse2);
+S3D_KERNEL_BENCH(BM_VerticalEdgeEdgeBatchAvx2);
 S3D_KERNEL_BENCH(BM_RotationPointTriangleScalar);
 S3D_KERNEL_BENCH(BM_RotationPointTriangleBatch);
 S3D_KERNEL_BENCH(BM_RotationPointTriangleBatchSse2);
+S3D_KERNEL_BENCH(BM_RotationPointTriangleBatchAvx2);
 S3D_KERNEL_BENCH(BM_RotationEdgeEdgeScalar);
 S3D_KERNEL_BENCH(BM_RotationEdgeEdgeBatch);
 S3D_KERNEL_BENCH(BM_RotationEdgeEdgeBatchSse2);
+S3D_KERNEL_BENCH(BM_RotationEdgeEdgeBatchAvx2);
 S3D_KERNEL_BENCH(BM_TriangleNormalsScalar);
 S3D_KERNEL_BENCH(BM_TriangleNormalsBatch);
 S3D_KERNEL_BENCH(BM_TriangleNormalsBatchSse2);
+S3D_KERNEL_BENCH(BM_TriangleNormalsBatchAvx2);
 
 // Console output as usual, then scalar / batch per kernel and case (from the median when
 // repetitions are asked for, else the single run).
@@ -363,16 +378,20 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::printf("\nscalar / batch (ns per pair), higher is better for the batch:\n");
-    std::printf("%-28s %-8s %10s %10s %10s %8s %8s\n", "kernel", "case", "scalar", "batch", "batch-sse2", "ratio",
-                "sse2");
+    std::printf("\nscalar / batch (ns per pair), higher is better for the batch (batch: %s):\n",
+                s3d::kern::isa_name(s3d::kern::best_isa()));
+    std::printf("%-24s %-7s %8s %8s %8s %8s %8s %8s %8s\n", "kernel", "case", "scalar", "batch", "avx2", "sse2",
+                "ratio", "avx2", "sse2");
     for (const char* k : {"VerticalPointTriangle", "VerticalEdgeEdge", "RotationPointTriangle", "RotationEdgeEdge",
                           "TriangleNormals"})
       for (int c : {kDense, kSparse}) {
         const std::string base = std::string("BM_") + k;
-        const double s = ns_[base + "Scalar"][c], b = ns_[base + "Batch"][c], b2 = ns_[base + "BatchSse2"][c];
+        const double s = ns_[base + "Scalar"][c], b = ns_[base + "Batch"][c], b2 = ns_[base + "BatchSse2"][c],
+                     b3 = ns_[base + "BatchAvx2"][c];
+        auto ratio = [s](double t) { return t > 0 ? s / t : 0.0; };
         if (s > 0 && b > 0)
-          std::printf("%-28s %-8s %10.2f %10.2f %10.2f %7.2fx %7.2fx\n", k, case_name(c), s, b, b2, s / b, b2 > 0 ? s / b2 : 0.0);
+          std::printf("%-24s %-7s %8.2f %8.2f %8.2f %8.2f %7.2fx %7.2fx %7.2fx\n", k, case_name(c), s, b, b3, b2,
+                      ratio(b), ratio(b3), ratio(b2));
       }
   }
 
@@ -383,7 +402,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::AddCustomContext("isa", s3d::kern::best_isa() == s3d::kern::Isa::avx2 ? "avx2" : "sse2 (baseline)");
+  benchmark::AddCustomContext("isa", s3d::kern::isa_name(s3d::kern::best_isa()));
 #ifdef SETTLE3D_BUILD_INFO
   benchmark::AddCustomContext("build", SETTLE3D_BUILD_INFO);
 #endif

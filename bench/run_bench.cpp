@@ -124,14 +124,16 @@ void BM_Processes(benchmark::State& state) {
 }
 BENCHMARK(BM_Processes)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
-// Kernel variants (0: batched, widest ISA; 1: batched-sse2; 2: batched-avx2; 3: reference) on
+// Kernel variants (0: batched, widest ISA; 1: batched-sse2; 2: batched-avx2; 3: batched-avx512;
+// 4: reference) on
 // quartz medium sand tr, 1 thread: the same pack, at different speeds.
 void BM_KernelVariants(benchmark::State& state) {
   const s3d::KernelVariant variants[] = {s3d::KernelVariant::batched, s3d::KernelVariant::batched_sse2,
-                                         s3d::KernelVariant::batched_avx2, s3d::KernelVariant::reference};
+                                         s3d::KernelVariant::batched_avx2, s3d::KernelVariant::batched_avx512,
+                                         s3d::KernelVariant::reference};
   const s3d::KernelVariant v = variants[state.range(0)];
   if (!s3d::kernel_variant_supported(v)) {
-    state.SkipWithError("this CPU has no AVX2");
+    state.SkipWithError("this CPU does not run this instruction set");
     return;
   }
   const s3d::Scene scene = scene_file("quartz_medium_tr.toml");
@@ -141,7 +143,7 @@ void BM_KernelVariants(benchmark::State& state) {
   const std::string hash = settle(state, scene, options);
   state.SetLabel(std::string(s3d::kernel_variant_name(v)) + ", pack " + hash);
 }
-BENCHMARK(BM_KernelVariants)->DenseRange(0, 3)->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KernelVariants)->DenseRange(0, 4)->Iterations(3)->Unit(benchmark::kMillisecond);
 
 // Worker threads (speculative parallel settling) on the 0.063-0.63 mm tr model; the pack is the
 // same for every thread count.
@@ -207,10 +209,10 @@ BENCHMARK(BM_MeshMergeRadius)->Arg(5)->Arg(10)->Arg(20)->Arg(50)->Iterations(1)-
 
 int main(int argc, char** argv) {
   benchmark::AddCustomContext("build", SETTLE3D_BUILD_INFO);
-  benchmark::AddCustomContext("kernels", std::string("batched on ") +
-                                             (s3d::kernel_variant_supported(s3d::KernelVariant::batched_avx2)
-                                                  ? "avx2"
-                                                  : "sse2 (baseline)"));
+  const char* widest = s3d::kernel_variant_supported(s3d::KernelVariant::batched_avx512) ? "avx512"
+                       : s3d::kernel_variant_supported(s3d::KernelVariant::batched_avx2) ? "avx2"
+                                                                                         : "sse2 (baseline)";
+  benchmark::AddCustomContext("kernels", std::string("batched on ") + widest);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -74,7 +74,11 @@ inline constexpr double kLinearBand = kBatchLinearBand;
 inline constexpr double kAxialGapRel = kBatchAxialGapRel;
 inline constexpr double kNearAxisRel2 = kBatchNearAxisRel2;
 
-inline double mask(bool c) { return c ? 1.0 : 0.0; }
+// Forced inline, as are the loops' candidate lambdas (S3D_LAMBDA_INLINE): a call left in a loop
+// body stops GCC from vectorising it ("control flow in loop"), and in a large translation unit its
+// inlining budget runs out before these small functions are inlined.
+#define S3D_LAMBDA_INLINE __attribute__((always_inline))
+inline __attribute__((always_inline)) double mask(bool c) { return c ? 1.0 : 0.0; }
 
 }  // namespace batch_detail
 
@@ -131,7 +135,7 @@ S3D_LOOP_BODY void point_triangle_filter_loop(const double* __restrict lpx, cons
     const double approach_limit = 0.25 * kApproachSine * kApproachSine * rho2 * nn;
     // A crossing is a candidate if it lies on the triangle, the point moves into the face there,
     // and it is on the turn. sgn = 1: psi = beta - alpha; -1: beta + alpha.
-    auto candidate = [&](double sgn) {
+    auto candidate = [&](double sgn) S3D_LAMBDA_INLINE {
       const double cpsi = cbeta * kc + sgn * sbeta * sa, spsi = sbeta * kc - sgn * cbeta * sa;
       const double qx = rho * cpsi, qy = rho * spsi;
       // Barycentric coordinates of q times nn (A.42/A.43 in vector form).
@@ -157,10 +161,13 @@ S3D_LOOP_BODY void point_triangle_filter_loop(const double* __restrict lpx, cons
 }
 
 // The loop compiled for each instruction set (simd_isa.h).
-inline void point_triangle_filter_baseline(const double* __restrict px, const double* __restrict py, const double* __restrict pz, const double* __restrict ax, const double* __restrict ay, const double* __restrict az, const double* __restrict bx, const double* __restrict by, const double* __restrict bz, const double* __restrict cx, const double* __restrict cy, const double* __restrict cz, double* __restrict out, std::size_t n, double sense, double max_angle) {
+S3D_ISA_BASELINE inline void point_triangle_filter_baseline(const double* __restrict px, const double* __restrict py, const double* __restrict pz, const double* __restrict ax, const double* __restrict ay, const double* __restrict az, const double* __restrict bx, const double* __restrict by, const double* __restrict bz, const double* __restrict cx, const double* __restrict cy, const double* __restrict cz, double* __restrict out, std::size_t n, double sense, double max_angle) {
   point_triangle_filter_loop(px, py, pz, ax, ay, az, bx, by, bz, cx, cy, cz, out, n, sense, max_angle);
 }
 S3D_TARGET_AVX2 inline void point_triangle_filter_avx2(const double* __restrict px, const double* __restrict py, const double* __restrict pz, const double* __restrict ax, const double* __restrict ay, const double* __restrict az, const double* __restrict bx, const double* __restrict by, const double* __restrict bz, const double* __restrict cx, const double* __restrict cy, const double* __restrict cz, double* __restrict out, std::size_t n, double sense, double max_angle) {
+  point_triangle_filter_loop(px, py, pz, ax, ay, az, bx, by, bz, cx, cy, cz, out, n, sense, max_angle);
+}
+S3D_TARGET_AVX512 inline void point_triangle_filter_avx512(const double* __restrict px, const double* __restrict py, const double* __restrict pz, const double* __restrict ax, const double* __restrict ay, const double* __restrict az, const double* __restrict bx, const double* __restrict by, const double* __restrict bz, const double* __restrict cx, const double* __restrict cy, const double* __restrict cz, double* __restrict out, std::size_t n, double sense, double max_angle) {
   point_triangle_filter_loop(px, py, pz, ax, ay, az, bx, by, bz, cx, cy, cz, out, n, sense, max_angle);
 }
 
@@ -168,7 +175,7 @@ S3D_TARGET_AVX2 inline void point_triangle_filter_avx2(const double* __restrict 
 
 inline void rotation_point_triangle_filter(const PointTriangleLanes& in, std::size_t n, double sense,
                                            double max_angle, double* keep, Isa isa = Isa::baseline) {
-  auto* loop = isa == Isa::avx2 ? batch_detail::point_triangle_filter_avx2 : batch_detail::point_triangle_filter_baseline;
+  auto* loop = isa_pick(isa, batch_detail::point_triangle_filter_baseline, batch_detail::point_triangle_filter_avx2, batch_detail::point_triangle_filter_avx512);
   loop(in.px, in.py, in.pz, in.ax, in.ay, in.az, in.bx, in.by, in.bz, in.cx, in.cy, in.cz, keep, n, sense, max_angle);
 }
 
@@ -229,7 +236,7 @@ S3D_LOOP_BODY void edge_edge_filter_loop(const double* __restrict lm0x, const do
     const double root = std::sqrt(std::max(disc, 0.0));
     const double q = -(qb + std::copysign(root, qb));
     // A root is a candidate if its (s, t) lie on both segments and the meeting is on the turn.
-    auto candidate = [&](double u) {
+    auto candidate = [&](double u) S3D_LAMBDA_INLINE {
       const double s = s0 + s1 * u, t = t0 + t1 * u;
       const double in_range = mask(s >= -kBaryMargin) * mask(s <= 1.0 + kBaryMargin) * mask(t >= -kBaryMargin) *
                               mask(t <= 1.0 + kBaryMargin);
@@ -252,10 +259,13 @@ S3D_LOOP_BODY void edge_edge_filter_loop(const double* __restrict lm0x, const do
   }
 }
 
-inline void edge_edge_filter_baseline(const double* __restrict m0x, const double* __restrict m0y, const double* __restrict m0z, const double* __restrict m1x, const double* __restrict m1y, const double* __restrict m1z, const double* __restrict n0x, const double* __restrict n0y, const double* __restrict n0z, const double* __restrict n1x, const double* __restrict n1y, const double* __restrict n1z, double* __restrict out, std::size_t n, double sense, double max_angle) {
+S3D_ISA_BASELINE inline void edge_edge_filter_baseline(const double* __restrict m0x, const double* __restrict m0y, const double* __restrict m0z, const double* __restrict m1x, const double* __restrict m1y, const double* __restrict m1z, const double* __restrict n0x, const double* __restrict n0y, const double* __restrict n0z, const double* __restrict n1x, const double* __restrict n1y, const double* __restrict n1z, double* __restrict out, std::size_t n, double sense, double max_angle) {
   edge_edge_filter_loop(m0x, m0y, m0z, m1x, m1y, m1z, n0x, n0y, n0z, n1x, n1y, n1z, out, n, sense, max_angle);
 }
 S3D_TARGET_AVX2 inline void edge_edge_filter_avx2(const double* __restrict m0x, const double* __restrict m0y, const double* __restrict m0z, const double* __restrict m1x, const double* __restrict m1y, const double* __restrict m1z, const double* __restrict n0x, const double* __restrict n0y, const double* __restrict n0z, const double* __restrict n1x, const double* __restrict n1y, const double* __restrict n1z, double* __restrict out, std::size_t n, double sense, double max_angle) {
+  edge_edge_filter_loop(m0x, m0y, m0z, m1x, m1y, m1z, n0x, n0y, n0z, n1x, n1y, n1z, out, n, sense, max_angle);
+}
+S3D_TARGET_AVX512 inline void edge_edge_filter_avx512(const double* __restrict m0x, const double* __restrict m0y, const double* __restrict m0z, const double* __restrict m1x, const double* __restrict m1y, const double* __restrict m1z, const double* __restrict n0x, const double* __restrict n0y, const double* __restrict n0z, const double* __restrict n1x, const double* __restrict n1y, const double* __restrict n1z, double* __restrict out, std::size_t n, double sense, double max_angle) {
   edge_edge_filter_loop(m0x, m0y, m0z, m1x, m1y, m1z, n0x, n0y, n0z, n1x, n1y, n1z, out, n, sense, max_angle);
 }
 
@@ -263,7 +273,7 @@ S3D_TARGET_AVX2 inline void edge_edge_filter_avx2(const double* __restrict m0x, 
 
 inline void rotation_edge_edge_filter(const EdgeEdgeLanes& in, std::size_t n, double sense,
                                       double max_angle, double* keep, Isa isa = Isa::baseline) {
-  auto* loop = isa == Isa::avx2 ? batch_detail::edge_edge_filter_avx2 : batch_detail::edge_edge_filter_baseline;
+  auto* loop = isa_pick(isa, batch_detail::edge_edge_filter_baseline, batch_detail::edge_edge_filter_avx2, batch_detail::edge_edge_filter_avx512);
   loop(in.m0x, in.m0y, in.m0z, in.m1x, in.m1y, in.m1z, in.n0x, in.n0y, in.n0z, in.n1x, in.n1y, in.n1z, keep, n, sense,
        max_angle);
 }

@@ -35,11 +35,15 @@ S3D_LOOP_BODY void loop(const double* __restrict points, const std::uint32_t* __
   }
 }
 
-inline void baseline(const double* points, const std::uint32_t* corners, double* nx, double* ny, double* nz,
+S3D_ISA_BASELINE inline void baseline(const double* points, const std::uint32_t* corners, double* nx, double* ny, double* nz,
                      std::size_t n) {
   loop(points, corners, nx, ny, nz, n);
 }
 S3D_TARGET_AVX2 inline void avx2(const double* points, const std::uint32_t* corners, double* nx, double* ny,
+                                 double* nz, std::size_t n) {
+  loop(points, corners, nx, ny, nz, n);
+}
+S3D_TARGET_AVX512 inline void avx512(const double* points, const std::uint32_t* corners, double* nx, double* ny,
                                  double* nz, std::size_t n) {
   loop(points, corners, nx, ny, nz, n);
 }
@@ -51,7 +55,7 @@ S3D_TARGET_AVX2 inline void avx2(const double* points, const std::uint32_t* corn
 inline void triangle_normals(const Vec3* points, const std::uint32_t* corners, std::size_t n, double* nx, double* ny,
                              double* nz, Vec3* normals, Isa isa) {
   const double* p = &points[0].x;
-  (isa == Isa::avx2 ? triangle_normals_detail::avx2 : triangle_normals_detail::baseline)(p, corners, nx, ny, nz, n);
+  isa_pick(isa, triangle_normals_detail::baseline, triangle_normals_detail::avx2, triangle_normals_detail::avx512)(p, corners, nx, ny, nz, n);
   for (std::size_t t = 0; t < n; ++t) normals[t] = {nx[t], ny[t], nz[t]};
 }
 

@@ -171,7 +171,7 @@ S3D_LOOP_BODY void vertical_edge_edge_filter(Vec3 m0, Vec3 m1, const double* __r
     out[i] = miss ? kNoShift : marker;
   }
 }
-inline void vertical_edge_edge_filter_baseline(Vec3 m0, Vec3 m1, const double* __restrict x0, const double* __restrict z0,
+S3D_ISA_BASELINE inline void vertical_edge_edge_filter_baseline(Vec3 m0, Vec3 m1, const double* __restrict x0, const double* __restrict z0,
                                                const double* __restrict x1, const double* __restrict z1, std::size_t n,
                                                double* __restrict out) {
   vertical_edge_edge_filter(m0, m1, x0, z0, x1, z1, n, out);
@@ -182,12 +182,18 @@ S3D_TARGET_AVX2 inline void vertical_edge_edge_filter_avx2(Vec3 m0, Vec3 m1, con
                                                            double* __restrict out) {
   vertical_edge_edge_filter(m0, m1, x0, z0, x1, z1, n, out);
 }
+S3D_TARGET_AVX512 inline void vertical_edge_edge_filter_avx512(Vec3 m0, Vec3 m1, const double* __restrict x0,
+                                                           const double* __restrict z0, const double* __restrict x1,
+                                                           const double* __restrict z1, std::size_t n,
+                                                           double* __restrict out) {
+  vertical_edge_edge_filter(m0, m1, x0, z0, x1, z1, n, out);
+}
 
 }  // namespace detail
 
 inline void vertical_edge_edge_batch(Vec3 m0, Vec3 m1, const SegmentSoA& seg, std::size_t n, double* out,
                                      Isa isa = Isa::baseline) {
-  (isa == Isa::avx2 ? detail::vertical_edge_edge_filter_avx2 : detail::vertical_edge_edge_filter_baseline)(
+  isa_pick(isa, detail::vertical_edge_edge_filter_baseline, detail::vertical_edge_edge_filter_avx2, detail::vertical_edge_edge_filter_avx512)(
       m0, m1, seg.x0, seg.z0, seg.x1, seg.z1, n, out);
   const double *x0 = seg.x0, *y0 = seg.y0, *z0 = seg.z0, *x1 = seg.x1, *y1 = seg.y1, *z1 = seg.z1;
   for (std::size_t i = 0; i < n; ++i) {

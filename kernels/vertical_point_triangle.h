@@ -89,8 +89,9 @@ S3D_LOOP_BODY void vertical_point_triangle_filter(Vec3 p, const double* __restri
     out[i] = miss ? kNoShift : marker;
   }
 }
-inline void vertical_point_triangle_filter_baseline(Vec3 p, const double* __restrict x0, const double* __restrict y0, const double* __restrict z0, const double* __restrict x1, const double* __restrict y1, const double* __restrict z1, const double* __restrict x2, const double* __restrict y2, const double* __restrict z2, std::size_t n, double* __restrict out) { vertical_point_triangle_filter(p, x0, y0, z0, x1, y1, z1, x2, y2, z2, n, out); }
+S3D_ISA_BASELINE inline void vertical_point_triangle_filter_baseline(Vec3 p, const double* __restrict x0, const double* __restrict y0, const double* __restrict z0, const double* __restrict x1, const double* __restrict y1, const double* __restrict z1, const double* __restrict x2, const double* __restrict y2, const double* __restrict z2, std::size_t n, double* __restrict out) { vertical_point_triangle_filter(p, x0, y0, z0, x1, y1, z1, x2, y2, z2, n, out); }
 S3D_TARGET_AVX2 inline void vertical_point_triangle_filter_avx2(Vec3 p, const double* __restrict x0, const double* __restrict y0, const double* __restrict z0, const double* __restrict x1, const double* __restrict y1, const double* __restrict z1, const double* __restrict x2, const double* __restrict y2, const double* __restrict z2, std::size_t n, double* __restrict out) { vertical_point_triangle_filter(p, x0, y0, z0, x1, y1, z1, x2, y2, z2, n, out); }
+S3D_TARGET_AVX512 inline void vertical_point_triangle_filter_avx512(Vec3 p, const double* __restrict x0, const double* __restrict y0, const double* __restrict z0, const double* __restrict x1, const double* __restrict y1, const double* __restrict z1, const double* __restrict x2, const double* __restrict y2, const double* __restrict z2, std::size_t n, double* __restrict out) { vertical_point_triangle_filter(p, x0, y0, z0, x1, y1, z1, x2, y2, z2, n, out); }
 
 }  // namespace detail
 
@@ -98,7 +99,7 @@ inline void vertical_point_triangle_batch(Vec3 p, const TriangleSoA& tri, std::s
                                           Isa isa = Isa::baseline) {
   const double *x0 = tri.x0, *y0 = tri.y0, *z0 = tri.z0, *x1 = tri.x1, *y1 = tri.y1, *z1 = tri.z1,
                *x2 = tri.x2, *y2 = tri.y2, *z2 = tri.z2;
-  (isa == Isa::avx2 ? detail::vertical_point_triangle_filter_avx2 : detail::vertical_point_triangle_filter_baseline)(
+  isa_pick(isa, detail::vertical_point_triangle_filter_baseline, detail::vertical_point_triangle_filter_avx2, detail::vertical_point_triangle_filter_avx512)(
       p, x0, y0, z0, x1, y1, z1, x2, y2, z2, n, out);
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isnan(out[i])) continue;

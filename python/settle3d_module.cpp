@@ -242,7 +242,7 @@ s3d::Pack run(const s3d::Scene& scene, std::optional<std::uint64_t> seed, std::o
     options.threads = *threads;
   }
   const std::optional<s3d::KernelVariant> variant = s3d::kernel_variant_named(kernels);
-  if (!variant) throw py::value_error("kernels: unknown variant \"" + kernels + "\" (batched, batched-sse2, batched-avx2, reference)");
+  if (!variant) throw py::value_error("kernels: unknown variant \"" + kernels + "\" (batched, batched-sse2, batched-avx2, batched-avx512, reference)");
   options.kernels = *variant;
   if (!s3d::kernel_variant_supported(options.kernels)) throw py::value_error("kernels: " + kernels + ": not supported by this CPU");
 

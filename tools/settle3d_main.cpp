@@ -118,7 +118,8 @@ int cmd_run(const RunArgs& args) {
   options.threads = args.threads;
   if (const auto v = s3d::kernel_variant_named(args.kernels)) options.kernels = *v;  // CLI11 checked the name
   if (!s3d::kernel_variant_supported(options.kernels))
-    throw s3d::InputError("run: --kernels " + args.kernels + ": this CPU has no AVX2 (use batched or batched-sse2)");
+    throw s3d::InputError("run: --kernels " + args.kernels +
+                          ": this CPU does not run that instruction set (use batched, its widest, or batched-sse2)");
   options.use_ray_bound = args.ray_bound;
   if (args.trace_grain >= 0) {
     options.trace_grain = static_cast<std::uint64_t>(args.trace_grain);
@@ -500,9 +501,9 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet", run_args.quiet, "no progress line and no summary");
   run->add_option("--kernels", run_args.kernels,
                   "contact kernels: batched (default: vectorised for the widest instruction set the CPU "
-                  "has), batched-sse2, batched-avx2, or reference (scalar, one pair at a time); the same "
+                  "has), batched-sse2, batched-avx2, batched-avx512, or reference (scalar, one pair at a time); the same "
                   "pack with each")
-      ->check(CLI::IsMember({"batched", "batched-sse2", "batched-avx2", "reference"}))
+      ->check(CLI::IsMember({"batched", "batched-sse2", "batched-avx2", "batched-avx512", "reference"}))
       ->capture_default_str();
   run->add_flag("--ray-bound", run_args.ray_bound,
                 "bound each vertical drop by Embree rays cast down before the kernels run (the same pack; "

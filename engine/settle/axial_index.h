@@ -83,7 +83,7 @@ class AxialIndex {
   // vectorises the loop (the restrict-qualified parameters tell it the arrays do not overlap).
   void scan(std::size_t first, std::size_t last, double a, double b, double rlo, double rhi, double q_full,
             double qlo, double qspan, double turn) {
-    (isa_ == kern::Isa::avx2 ? scan_avx2 : scan_baseline)(lo_.data() + first, hi_.data() + first, rlo_.data() + first, rhi_.data() + first,
+    kern::isa_pick(isa_, scan_baseline, scan_avx2, scan_avx512)(lo_.data() + first, hi_.data() + first, rlo_.data() + first, rhi_.data() + first,
               alo_.data() + first, aspan_.data() + first, pass_.data(), last - first, a, b, rlo, rhi, q_full, qlo,
               qspan, turn);
   }
@@ -111,8 +111,9 @@ class AxialIndex {
       double *__restrict pass, std::size_t n, double a, double b, double rlo, double rhi, double q_full, double qlo, \
       double qspan, double turn
 #define S3D_SCAN_ARGS lo, hi, r0, r1, alo, aspan, pass, n, a, b, rlo, rhi, q_full, qlo, qspan, turn
-  static void scan_baseline(S3D_SCAN_PARAMS) { scan_loop(S3D_SCAN_ARGS); }
+  S3D_ISA_BASELINE static void scan_baseline(S3D_SCAN_PARAMS) { scan_loop(S3D_SCAN_ARGS); }
   S3D_TARGET_AVX2 static void scan_avx2(S3D_SCAN_PARAMS) { scan_loop(S3D_SCAN_ARGS); }
+  S3D_TARGET_AVX512 static void scan_avx512(S3D_SCAN_PARAMS) { scan_loop(S3D_SCAN_ARGS); }
 #undef S3D_SCAN_PARAMS
 #undef S3D_SCAN_ARGS
 

@@ -13,6 +13,7 @@ inline kern::Isa isa_of(KernelVariant v) {
   switch (v) {
     case KernelVariant::batched: return kern::best_isa();
     case KernelVariant::batched_avx2: return kern::Isa::avx2;
+    case KernelVariant::batched_avx512: return kern::Isa::avx512;
     default: return kern::Isa::baseline;
   }
 }

@@ -18,6 +18,7 @@
 #include "grain_library.h"
 #include "grain_stream.h"
 #include "grid_view.h"
+#include "kernel_choice.h"
 #include "kernels/simd_isa.h"
 #include "pack_conversion.h"
 #include "pathway.h"
@@ -293,6 +294,7 @@ const char* kernel_variant_name(KernelVariant v) {
     case KernelVariant::batched: return "batched";
     case KernelVariant::batched_sse2: return "batched-sse2";
     case KernelVariant::batched_avx2: return "batched-avx2";
+    case KernelVariant::batched_avx512: return "batched-avx512";
     case KernelVariant::reference: return "reference";
   }
   return "?";
@@ -300,13 +302,13 @@ const char* kernel_variant_name(KernelVariant v) {
 
 std::optional<KernelVariant> kernel_variant_named(const std::string& name) {
   for (const KernelVariant v : {KernelVariant::batched, KernelVariant::batched_sse2, KernelVariant::batched_avx2,
-                                KernelVariant::reference})
+                                KernelVariant::batched_avx512, KernelVariant::reference})
     if (name == kernel_variant_name(v)) return v;
   return std::nullopt;
 }
 
 bool kernel_variant_supported(KernelVariant v) {
-  return v != KernelVariant::batched_avx2 || kern::cpu_has_avx2();
+  return !is_batched(v) || kern::cpu_has(isa_of(v));
 }
 
 namespace {

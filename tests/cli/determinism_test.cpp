@@ -112,6 +112,7 @@ TEST(Determinism, GoldenPackHashAcrossThreadsAndKernelVariants) {
                                        "--threads 2 --kernels reference", "--threads 3 --kernels batched-sse2",
                                        "--threads 2 --ray-bound"};
   if (s3d::kern::cpu_has_avx2()) variants.push_back("--threads 2 --kernels batched-avx2");
+  if (s3d::kern::cpu_has_avx512()) variants.push_back("--threads 1 --kernels batched-avx512");
   for (const Golden& g : cases) {
     ScratchDir dir(std::string("golden_") + g.scene);
     std::string scene = std::string(SETTLE3D_SCENES) + "/" + g.scene;

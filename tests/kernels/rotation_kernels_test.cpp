@@ -1595,8 +1595,9 @@ double scalar_angle(const TestLanes<15>& l, std::size_t i, double sense, double 
 // The instruction sets this CPU runs: the batched loops are compiled for each (simd_isa.h), and
 // each must give the scalar kernel's answers.
 std::vector<s3d::kern::Isa> isas() {
-  std::vector<s3d::kern::Isa> v{s3d::kern::Isa::baseline};
-  if (s3d::kern::cpu_has_avx2()) v.push_back(s3d::kern::Isa::avx2);
+  std::vector<s3d::kern::Isa> v;
+  for (const s3d::kern::Isa isa : s3d::kern::kAllIsas)
+    if (s3d::kern::cpu_has(isa)) v.push_back(isa);
   return v;
 }
 s3d::kern::Isa g_isa = s3d::kern::Isa::baseline;  // the one under test

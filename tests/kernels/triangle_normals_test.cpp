@@ -41,8 +41,9 @@ void expect_reference_bits(const std::vector<Vec3>& points, const std::vector<st
 }
 
 std::vector<Isa> isas() {
-  std::vector<Isa> v{Isa::baseline};
-  if (s3d::kern::cpu_has_avx2()) v.push_back(Isa::avx2);
+  std::vector<Isa> v;
+  for (const Isa isa : s3d::kern::kAllIsas)
+    if (s3d::kern::cpu_has(isa)) v.push_back(isa);
   return v;
 }
 

@@ -851,8 +851,9 @@ struct TriangleColumns {
 
 // The instruction sets this CPU runs the batched loops on.
 std::vector<s3d::kern::Isa> batch_isas() {
-  std::vector<s3d::kern::Isa> v{s3d::kern::Isa::baseline};
-  if (s3d::kern::cpu_has_avx2()) v.push_back(s3d::kern::Isa::avx2);
+  std::vector<s3d::kern::Isa> v;
+  for (const s3d::kern::Isa isa : s3d::kern::kAllIsas)
+    if (s3d::kern::cpu_has(isa)) v.push_back(isa);
   return v;
 }
 

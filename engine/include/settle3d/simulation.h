@@ -24,10 +24,10 @@ struct Progress {
 // fixed-width blocks of feature pairs, vectorised for the widest instruction set the CPU has
 // (the default, fastest) or for a chosen one, or the scalar reference kernels one pair at a time.
 // Every variant gives the same pack, byte for byte; they differ only in speed.
-enum class KernelVariant { batched, batched_sse2, batched_avx2, reference };
+enum class KernelVariant { batched, batched_sse2, batched_avx2, batched_avx512, reference };
 
 // The variant's name on the command line ("batched", "batched-sse2", "batched-avx2",
-// "reference"), and whether this CPU can run it.
+// "batched-avx512", "reference"), and whether this CPU can run it.
 const char* kernel_variant_name(KernelVariant v);
 bool kernel_variant_supported(KernelVariant v);
 // The variant of that name, or nothing for a name no variant has.
