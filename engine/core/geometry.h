@@ -51,9 +51,11 @@ struct Aabb {
   }
   Aabb expanded(double r) const { return {lo - Vec3{r, r, r}, hi + Vec3{r, r, r}}; }
   Aabb translated(Vec3 d) const { return {lo + d, hi + d}; }
+  // All six comparisons, without a branch between them (& rather than &&): the callers' boxes
+  // meet unpredictably, and a mispredicted early exit costs more than the comparisons saved.
   bool overlaps(const Aabb& b) const {
-    return lo.x <= b.hi.x && b.lo.x <= hi.x && lo.y <= b.hi.y && b.lo.y <= hi.y &&
-           lo.z <= b.hi.z && b.lo.z <= hi.z;
+    return (lo.x <= b.hi.x) & (b.lo.x <= hi.x) & (lo.y <= b.hi.y) & (b.lo.y <= hi.y) & (lo.z <= b.hi.z) &
+           (b.lo.z <= hi.z);
   }
   bool overlaps_xz(const Aabb& b) const {
     return lo.x <= b.hi.x && b.lo.x <= hi.x && lo.z <= b.hi.z && b.lo.z <= hi.z;

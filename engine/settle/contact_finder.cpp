@@ -99,24 +99,34 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
   const GrainView gv = store_.view(g);
   const Topology& stopo = gv.mesh();  // the settled grain's
   const auto moving_triangles = static_cast<std::uint32_t>(topo.triangles.size());
-  near_.clear();
-  for (auto& column : near_box_) column.clear();
+  // The moving triangles whose boxes meet the region, with their boxes as columns for the
+  // batched box test; listed without a branch per box (which meet is unpredictable). The buffers
+  // only grow: near_count says how much of them this grain uses.
+  if (near_.size() < moving_triangles) {
+    near_.resize(moving_triangles);
+    for (auto& column : near_box_) column.resize(moving_triangles);
+    near_hit_.resize(moving_triangles);
+    hit_.resize(moving_triangles);
+  }
+  std::size_t near_count = 0;
   for (std::uint32_t mp = 0; mp < patch_box_.size(); ++mp) {
     if (!patch_box_[mp].overlaps(region)) continue;
     for (std::uint32_t mt = mp * moving_per_patch_, end = std::min(moving_triangles, (mp + 1) * moving_per_patch_);
          mt < end; ++mt) {
       const Aabb& b = tri_box_[mt];
-      if (!b.overlaps(region)) continue;
-      near_.push_back(mt);
-      for (const auto& [column, value] : {std::pair{0, b.lo.x}, {1, b.lo.y}, {2, b.lo.z}, {3, b.hi.x}, {4, b.hi.y}, {5, b.hi.z}})
-        near_box_[column].push_back(value);
+      near_[near_count] = mt;
+      near_box_[0][near_count] = b.lo.x;
+      near_box_[1][near_count] = b.lo.y;
+      near_box_[2][near_count] = b.lo.z;
+      near_box_[3][near_count] = b.hi.x;
+      near_box_[4][near_count] = b.hi.y;
+      near_box_[5][near_count] = b.hi.z;
+      near_count += b.overlaps(region);
     }
   }
-  if (near_.empty()) return;
+  if (near_count == 0) return;
   const kern::BoxColumns near_boxes{near_box_[0].data(), near_box_[1].data(), near_box_[2].data(),
                                     near_box_[3].data(), near_box_[4].data(), near_box_[5].data()};
-  near_hit_.resize(near_.size());
-  hit_.resize(near_.size());
   ++stats_.visited_grains;
   const double tol2 = tol_ * tol_;
   const double bound = 2.0 * tol_;
@@ -155,15 +165,15 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
       // lists (where the batch's set-up costs more than it saves). Their positions in near_ are
       // listed without a branch per box: which boxes meet is unpredictable.
       std::size_t hits = 0;
-      if (batched_ && near_.size() >= kBatchedBoxes) {
+      if (batched_ && near_count >= kBatchedBoxes) {
         const double lo[3] = {sb.lo.x, sb.lo.y, sb.lo.z}, hi[3] = {sb.hi.x, sb.hi.y, sb.hi.z};
-        kern::boxes_overlapping(near_boxes, near_.size(), lo, hi, near_hit_.data(), isa_);
-        for (std::size_t i = 0; i < near_.size(); ++i) {
+        kern::boxes_overlapping(near_boxes, near_count, lo, hi, near_hit_.data(), isa_);
+        for (std::size_t i = 0; i < near_count; ++i) {
           hit_[hits] = static_cast<std::uint32_t>(i);
           hits += near_hit_[i] != 0.0;
         }
       } else {
-        for (std::size_t i = 0; i < near_.size(); ++i) {
+        for (std::size_t i = 0; i < near_count; ++i) {
           hit_[hits] = static_cast<std::uint32_t>(i);
           hits += tri_box_[near_[i]].overlaps(sb);
         }

@@ -57,7 +57,7 @@ class ContactFinder {
   std::vector<Aabb> tri_box_, patch_box_;  // the moving grain's triangles and patches
   std::uint32_t moving_per_patch_ = 1;
   std::vector<CandidateGrain> candidates_;
-  std::vector<std::uint32_t> near_;  // moving triangles in the overlap with the settled grain
+  std::vector<std::uint32_t> near_;  // moving triangles in the overlap with the settled grain (the first near_count)
   std::vector<double> near_box_[6];   // their boxes, lo x y z then hi x y z
   std::vector<double> near_hit_;      // which meet the settled triangle at hand
   std::vector<std::uint32_t> hit_;    // and where those are in near_
