@@ -127,8 +127,8 @@ class AxialIndex {
   }
   std::size_t bucket(double z) const {
     const double x = std::floor((z - zmin_) * inv_width_);
-    if (!(x > 0.0)) return 0;  // also NaN
-    return x < double(buckets_ - 1) ? static_cast<std::size_t>(x) : buckets_ - 1;
+    // Clamped to [0, buckets - 1] (NaN to 0) by selects, not branches.
+    return static_cast<std::size_t>(x > 0.0 ? std::min(x, double(buckets_ - 1)) : 0.0);
   }
 
   // What add() collected, one record an item (one append instead of seven); build() sorts it

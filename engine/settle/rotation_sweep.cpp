@@ -147,7 +147,8 @@ void RotationSweep::prepare_moving(const FallingGrain& grain, const RotationAxis
     reach_ = std::max(reach_, kern::norm(mv_[i]));
   }
   leading_.clear();
-  lead_vertex_all_.clear();
+  lead_vertex_all_.resize(mv_.size() + 1);  // one slot past the last for the branch-free listing
+  std::size_t lead_vertices = 0;
   const std::uint32_t moving_stamp = next_stamp();
   mphi_stamp_value_ = moving_stamp;  // angles about the axis are taken when a vertex is indexed
   mz_ = Extent{};
@@ -161,15 +162,20 @@ void RotationSweep::prepare_moving(const FallingGrain& grain, const RotationAxis
     for (std::uint32_t k : tri.v) lead = std::max(lead, -mv_[k].y * n.x + mv_[k].x * n.y);
     if (!(lead > -tol_)) continue;
     leading_.push_back(t);
+    // Each vertex listed once, without a branch (whether a neighbour face listed it already is
+    // unpredictable).
     for (std::uint32_t v : tri.v) {
-      if (mvertex_stamp_[v] == moving_stamp) continue;
+      lead_vertex_all_[lead_vertices] = v;
+      lead_vertices += mvertex_stamp_[v] != moving_stamp;
       mvertex_stamp_[v] = moving_stamp;
-      lead_vertex_all_.push_back(v);
-      mz_.grow(mv_[v].z);
-      mrho_.grow(mrad_[v]);
-      lead_box_.grow(grain.vertex(v));
-      lead_radius_ = std::max(lead_radius_, kern::norm(grain.offsets()[v]));
     }
+  }
+  lead_vertex_all_.resize(lead_vertices);
+  for (const std::uint32_t v : lead_vertex_all_) {
+    mz_.grow(mv_[v].z);
+    mrho_.grow(mrad_[v]);
+    lead_box_.grow(grain.vertex(v));
+    lead_radius_ = std::max(lead_radius_, kern::norm(grain.offsets()[v]));
   }
   mrho_.lo = 0.0;  // faces between leading vertices come closer to the axis than their corners
   bound_slack_ = kBoundSlackRel * (reach_ + 2.0 * store_.largest_radius()) + tol_;
@@ -198,7 +204,8 @@ bool RotationSweep::patch_can_meet(const Aabb& box, double rho, double limit) co
 void RotationSweep::index_leading(const FallingGrain& grain, double limit) {
   const Topology& topo = *moving_topology_;
   lead_tri_.clear();
-  lead_vertex_.clear();
+  lead_vertex_.resize(mv_.size() + 1);  // filled without a branch below (one slot past the last), then cut
+  std::size_t lead_vertices = 0;
   lead_edge_.clear();
   const std::uint32_t per = triangles_per_patch(topo.triangles.size());
   const std::uint32_t moving_stamp = next_stamp();
@@ -235,10 +242,9 @@ void RotationSweep::index_leading(const FallingGrain& grain, double limit) {
                            triangle_arc(tri, mrad_, mphi_, near_axis_)});
       for (int k = 0; k < 3; ++k) {
         const std::uint32_t v = tri.v[k];
-        if (mvertex_stamp_[v] != moving_stamp) {
-          mvertex_stamp_[v] = moving_stamp;
-          lead_vertex_.push_back(v);
-        }
+        lead_vertex_[lead_vertices] = v;
+        lead_vertices += mvertex_stamp_[v] != moving_stamp;
+        mvertex_stamp_[v] = moving_stamp;
         const std::uint32_t e = topo.triangle_edges[t][k];
         if (medge_stamp_[e] != moving_stamp) {
           medge_stamp_[e] = moving_stamp;
@@ -253,6 +259,7 @@ void RotationSweep::index_leading(const FallingGrain& grain, double limit) {
     }
     first = last;
   }
+  lead_vertex_.resize(lead_vertices);
   vertex_index_.clear();
   for (std::uint32_t i = 0; i < lead_vertex_.size(); ++i) {
     const std::uint32_t v = lead_vertex_[i];
