@@ -195,16 +195,20 @@ void ContactFinder::find_grain(const FallingGrain& grain, const CandidateGrain& 
         // each corner gets its side of the other plane: 1 beyond +bound, 2 beyond -bound, 0 within.
         auto side = [&](double x) { return unsigned(x > bound) | unsigned(x < -bound) << 1; };
         const unsigned mside[3] = {side(d0), side(d1), side(d2)}, sside[3] = {side(e0), side(e1), side(e2)};
+        // All six comparisons without a branch between them (| rather than ||): which pairs lie
+        // apart is unpredictable.
         auto apart = [&](Vec3 a0, Vec3 a1, Vec3 b0, Vec3 b1) {
-          return std::max(a0.x, a1.x) < std::min(b0.x, b1.x) - bound || std::max(b0.x, b1.x) < std::min(a0.x, a1.x) - bound ||
-                 std::max(a0.y, a1.y) < std::min(b0.y, b1.y) - bound || std::max(b0.y, b1.y) < std::min(a0.y, a1.y) - bound ||
-                 std::max(a0.z, a1.z) < std::min(b0.z, b1.z) - bound || std::max(b0.z, b1.z) < std::min(a0.z, a1.z) - bound;
+          return (std::max(a0.x, a1.x) < std::min(b0.x, b1.x) - bound) | (std::max(b0.x, b1.x) < std::min(a0.x, a1.x) - bound) |
+                 (std::max(a0.y, a1.y) < std::min(b0.y, b1.y) - bound) | (std::max(b0.y, b1.y) < std::min(a0.y, a1.y) - bound) |
+                 (std::max(a0.z, a1.z) < std::min(b0.z, b1.z) - bound) | (std::max(b0.z, b1.z) < std::min(a0.z, a1.z) - bound);
         };
         // The edges of each triangle not wholly beyond the bound on one side, in edge order.
         auto near_edges = [](const unsigned* sides, const std::array<EdgeCorners, 3>& ends, int* out) {
           int n = 0;
-          for (int k = 0; k < 3; ++k)
-            if (!(sides[ends[k].first] & sides[ends[k].second])) out[n++] = k;
+          for (int k = 0; k < 3; ++k) {
+            out[n] = k;  // listed without a branch
+            n += !(sides[ends[k].first] & sides[ends[k].second]);
+          }
           return n;
         };
         for (int k = 0; k < 3; ++k) {
