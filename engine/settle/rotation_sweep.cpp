@@ -22,13 +22,13 @@ void radial_extent(Vec3 a, Vec3 b, double ra, double rb, double& lo, double& hi)
   const double ax = a.x, ay = a.y, dx = b.x - a.x, dy = b.y - a.y;
   const double dd = dx * dx + dy * dy;
   const double towards = -(ax * dx + ay * dy);
-  if (!(dd > 0.0) || towards <= 0.0) {
-    // Closest at a (t = 0 below gives exactly ra): no division, no square root.
-    lo = std::min(ra, rb);
-    hi = std::max(ra, rb);
-    return;
-  }
-  const double t = std::clamp(towards / dd, 0.0, 1.0);
+  // t = clamp(towards / dd, 0, 1), and 0 (closest at a: then closest = |a_xy| = ra exactly) when
+  // the segment runs away from the axis or has no length. Both candidates computed, then
+  // selected: which segments run towards the axis is unpredictable, and the division and the
+  // root cost less than the mispredicted branch did.
+  const bool runs_towards = (dd > 0.0) & (towards > 0.0);
+  const double along = std::min(towards / (dd > 0.0 ? dd : 1.0), 1.0);
+  const double t = runs_towards ? along : 0.0;
   const double cx = ax + t * dx, cy = ay + t * dy;
   const double closest = std::sqrt(cx * cx + cy * cy);
   lo = std::min({closest, ra, rb});
