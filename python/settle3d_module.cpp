@@ -231,8 +231,9 @@ py::object json_loads(const std::string& text) { return py::module_::import("jso
 
 s3d::Pack run(const s3d::Scene& scene, std::optional<std::uint64_t> seed, std::optional<int> threads,
               std::optional<std::uint64_t> max_grains, const std::optional<py::function>& progress,
-              const std::string& kernels, const s3d::Pack* on) {
+              const std::string& kernels, const s3d::Pack* on, bool ray_bound) {
   s3d::RunOptions options;
+  options.use_ray_bound = ray_bound;
   options.on = on;
   options.on_name = "<on: Pack>";
   options.seed = seed;
@@ -518,13 +519,14 @@ PYBIND11_MODULE(settle3d, m) {
 
   m.def("run", &run, py::arg("scene"), py::arg("seed") = py::none(), py::arg("threads") = py::none(),
         py::arg("max_grains") = py::none(), py::arg("progress") = py::none(), py::arg("kernels") = "batched",
-        py::arg("on") = nullptr,
+        py::arg("on") = nullptr, py::arg("ray_bound") = false,
         "Settles the scene's grains and returns the Pack.\n\n"
         "on: a finished Pack to deposit the scene onto (the command line's --on: same box origin and\n"
         "x, z size, the same boundaries and refinement; its grains stay, the scene's layers go on top).\n"
         "seed, max_grains: override the scene's; threads: 0 or None = all cores (the pack is the same\n"
         "for any count); progress: called about every 0.2 s with a dict (settled, generated,\n"
-        "fill_height_mm, elapsed_s). The GIL is released while settling. Ctrl-C stops the run after\n"
+        "fill_height_mm, elapsed_s); kernels, ray_bound: the command line's --kernels and --ray-bound\n"
+        "(how contacts are computed; the same pack with each). The GIL is released while settling. Ctrl-C stops the run after\n"
         "the grains in flight and returns the pack so far (stop_reason 'interrupted', with a\n"
         "warning), so nothing is lost; an exception in progress stops the run and is raised.");
 }

@@ -146,6 +146,29 @@ def test_file_errors(tmp_path):
         settle3d.run(settle3d.Scene.load(scene_path("default.toml")), threads=-1)
 
 
+def test_kernel_choices_give_the_same_pack(tmp_path):
+    """kernels= and ray_bound= are the command line's --kernels and --ray-bound: how contacts are
+    computed changes, the pack does not (the command line's own pack for each). One thread, so
+    that the work counters do not depend on what the speculative scheduler re-settles."""
+    scene = settle3d.Scene.load(scene_path("default.toml"))
+    default = settle3d.run(scene, threads=1, max_grains=120)
+    cli("run", scene_path("default.toml"), "-o", str(tmp_path / "rb"), "--max-grains", "120", "--ray-bound",
+        "--kernels", "reference", "--threads", "1", "--quiet")
+    with open(tmp_path / "rb" / "report.json") as f:
+        report = json.load(f)
+    assert report["pack_hash"] == default.pack_hash
+    for kwargs in ({"ray_bound": True}, {"kernels": "reference", "ray_bound": True}, {"kernels": "batched-sse2"}):
+        pack = settle3d.run(scene, threads=1, max_grains=120, **kwargs)
+        assert pack.pack_hash == default.pack_hash, kwargs
+        # The ray bound is in effect: it leaves fewer feature pairs to the drop's kernels, as on
+        # the command line.
+        drop_pairs = pack.analyze()["drop_pairs"]
+        if kwargs.get("ray_bound"):
+            assert drop_pairs == report["drop_pairs"] < default.analyze()["drop_pairs"], kwargs
+        else:
+            assert drop_pairs == default.analyze()["drop_pairs"], kwargs
+
+
 def test_progress_runs_without_the_gil():
     """The GIL is released while settling: a Python thread keeps counting, and the progress
     callback sees the run advance."""
