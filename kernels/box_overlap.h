@@ -39,10 +39,10 @@ S3D_TARGET_AVX2 inline void box_overlap_avx2(const double* __restrict lx, const 
   box_overlap_loop(lx, ly, lz, hx, hy, hz, n, qlx, qly, qlz, qhx, qhy, qhz, out);
 }
 S3D_TARGET_AVX512 inline void box_overlap_avx512(const double* __restrict lx, const double* __restrict ly,
-                                             const double* __restrict lz, const double* __restrict hx,
-                                             const double* __restrict hy, const double* __restrict hz, std::size_t n,
-                                             double qlx, double qly, double qlz, double qhx, double qhy, double qhz,
-                                             double* __restrict out) {
+                                                 const double* __restrict lz, const double* __restrict hx,
+                                                 const double* __restrict hy, const double* __restrict hz,
+                                                 std::size_t n, double qlx, double qly, double qlz, double qhx,
+                                                 double qhy, double qhz, double* __restrict out) {
   box_overlap_loop(lx, ly, lz, hx, hy, hz, n, qlx, qly, qlz, qhx, qhy, qhz, out);
 }
 
