@@ -37,6 +37,7 @@ settle3d_test(engine_tests
   engine/shape_files_test.cpp
   engine/settled_store_test.cpp
   engine/finite_volume_grid_test.cpp
+  engine/axial_index_test.cpp
 )
 target_compile_definitions(engine_tests PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 

@@ -43,7 +43,7 @@ class AxialIndex {
   void build();
   // The instruction set of the scan loop (simd_isa.h).
   void set_isa(kern::Isa isa) { isa_ = isa; }
-  std::size_t size() const { return lo_.size(); }
+  std::size_t size() const { return count_; }
 
   // Calls f(item) for each item whose axial range meets q's widened by tol, whose radial range
   // meets q's widened by tol, and whose arc turned by up to `turn` reaches q's arc.
@@ -55,20 +55,27 @@ class AxialIndex {
     const double* pass = pass_.data();
     std::uint32_t* hits = hits_.data();
     std::size_t n = 0;
-    for (std::size_t i = first; i < last; ++i) {
-      hits[n] = item_[i];
-      n += pass[i - first] != 0.0;
-    }
+    // In blocks of kBlock (the range is padded, test()): a fixed inner trip count, so that the
+    // loop's exit is not mispredicted at every query's own length.
+    for (std::size_t i = first; i < last; i += kBlock)
+      for (std::size_t j = 0; j < kBlock; ++j) {
+        hits[n] = item_[i + j];
+        n += pass[i + j - first] != 0.0;
+      }
     for (std::size_t k = 0; k < n; ++k) f(hits[k]);
   }
 
  private:
   // The entries a query must look at, [first, last), and the tests' verdicts on them in pass_.
+  // The range is rounded up to whole blocks of kBlock: the entries past the query's last bucket
+  // fail its axial test (their lo lies in a later bucket, so above b: the bucket is monotonic in
+  // lo), and build() pads the arrays with entries that fail every query.
   bool test(const FeatureExtent& q, double tol, double turn, std::size_t& first, std::size_t& last) {
-    if (lo_.empty()) return false;
+    if (count_ == 0) return false;
     const double a = q.zlo - tol, b = q.zhi + tol;
     first = start_[bucket(a - reach_)];
     last = start_[bucket(b) + 1];
+    last = first + ((last - first + kBlock - 1) / kBlock) * kBlock;
     const bool q_full = q.arc.full;
     const double qlo = q_full ? 0.0 : wrapped(q.arc.lo), qspan = q_full ? 0.0 : q.arc.span;
     if (pass_.size() < last - first) {
@@ -143,6 +150,8 @@ class AxialIndex {
   std::vector<std::size_t> start_;  // bucket b holds entries [start_[b], start_[b + 1])
   std::vector<double> pass_;
   std::vector<std::uint32_t> hits_;  // scratch of visit()
+  static constexpr std::size_t kBlock = 8;  // entries scanned and listed at a time
+  std::size_t count_ = 0;                   // entries (the arrays hold kBlock - 1 of padding more)
   std::vector<std::size_t> fill_;  // scratch of build()
   std::size_t buckets_ = 1;
   double zmin_ = 0.0, inv_width_ = 0.0, reach_ = 0.0;
@@ -177,8 +186,19 @@ inline void AxialIndex::build() {
   }
   for (std::size_t b = 0; b < buckets_; ++b) start_[b + 1] += start_[b];
   std::copy(start_.begin(), start_.begin() + buckets_, fill_.begin());
-  for (auto* v : {&lo_, &hi_, &rlo_, &rhi_, &alo_, &aspan_}) v->resize(n);
-  item_.resize(n);
+  // Padding past the last entry for the block-wise scan: above every query (lo = +inf), so
+  // it fails the axial test.
+  count_ = n;
+  const std::size_t padded = n + kBlock - 1;
+  for (auto* v : {&lo_, &hi_, &rlo_, &rhi_, &alo_, &aspan_}) v->resize(padded);
+  item_.resize(padded);
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  std::fill(lo_.begin() + n, lo_.end(), inf);
+  std::fill(rlo_.begin() + n, rlo_.end(), inf);
+  std::fill(hi_.begin() + n, hi_.end(), -inf);
+  std::fill(rhi_.begin() + n, rhi_.end(), -inf);
+  std::fill(alo_.begin() + n, alo_.end(), 0.0);
+  std::fill(aspan_.begin() + n, aspan_.end(), 0.0);
   for (const Staged& e : staged_) {
     const std::size_t j = fill_[e.bucket]++;
     lo_[j] = e.lo;
