@@ -11,7 +11,6 @@ namespace s3d::kern {
 enum class Isa { baseline, avx2, avx512 };
 
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-#define S3D_HAVE_AVX2_DISPATCH 1
 // Each compiled twin is a function of its own that GCC neither inlines into its caller nor
 // specialises for the caller's arguments (noipa), so each loop is compiled in one context only,
 // the same whoever calls it. GCC 12 failed with an internal compiler error
@@ -26,7 +25,6 @@ inline bool cpu_has_avx512() {
   return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
 }
 #else
-#define S3D_HAVE_AVX2_DISPATCH 0
 #define S3D_ISA_BASELINE
 #define S3D_TARGET_AVX2
 #define S3D_TARGET_AVX512

@@ -1,7 +1,7 @@
 // Outward unit normals of a mesh's triangles, batched: the falling grain's normals after every
 // turn (a cross product, a square root and a division per face, which the scalar loop spends its
-// time waiting on). The loop is written once over flat arrays and compiled for the baseline and
-// for AVX2 (simd_isa.h); every lane does what normalized(cross(b - a, c - a)) does, operation for
+// time waiting on). The loop is written once over flat arrays and compiled for the baseline, AVX2
+// and AVX-512 (simd_isa.h); every lane does what normalized(cross(b - a, c - a)) does, operation for
 // operation, so the normals are the scalar ones to the last bit.
 #pragma once
 
@@ -44,7 +44,7 @@ S3D_TARGET_AVX2 inline void avx2(const double* points, const std::uint32_t* corn
   loop(points, corners, nx, ny, nz, n);
 }
 S3D_TARGET_AVX512 inline void avx512(const double* points, const std::uint32_t* corners, double* nx, double* ny,
-                                 double* nz, std::size_t n) {
+                                     double* nz, std::size_t n) {
   loop(points, corners, nx, ny, nz, n);
 }
 
