@@ -104,6 +104,29 @@ PackAnalysis analyze(const Pack& pack) {
     ++a.layers[pg.layer].grains_in_box;
     layer_size_mass[pg.layer].emplace_back(pg.sieve_diameter, mass);
   }
+  std::vector<bool> layer_seen(layers.size(), false);
+  for (std::size_t g = 0; g < n; ++g) {
+    const PackGrain& pg = pack.grains[g];
+    LayerAnalysis& la = a.layers[pg.layer];
+    double lo = pg.cg[1], hi = pg.cg[1];
+    const double* v = pack.vertex_data(g);
+    for (std::uint32_t i = 0; i < pack.vertex_count(g); ++i) {
+      lo = std::min(lo, v[3 * i + 1]);
+      hi = std::max(hi, v[3 * i + 1]);
+    }
+    lo -= scene.box_origin[1];
+    hi -= scene.box_origin[1];
+    const double centre = pg.cg[1] - scene.box_origin[1];
+    if (!layer_seen[pg.layer]) {
+      layer_seen[pg.layer] = true;
+      la.grains_lowest_mm = lo;
+      la.grains_highest_mm = hi;
+      la.centres_highest_mm = centre;
+    }
+    la.grains_lowest_mm = std::min(la.grains_lowest_mm, lo);
+    la.grains_highest_mm = std::max(la.grains_highest_mm, hi);
+    la.centres_highest_mm = std::max(la.centres_highest_mm, centre);
+  }
   const bool layered = layers.size() > 1;
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const Layer& layer = layers[l];

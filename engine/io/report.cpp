@@ -122,6 +122,9 @@ void report_members(JsonWriter& j, const Pack& pack, const PackAnalysis& a) {
     j.key("from_foundation").value(l < scene.first_own_layer);
     j.key("bottom_mm").value(la.bottom_mm);
     j.key("top_mm").value(la.top_mm);
+    j.key("grains_lowest_mm").value(la.grains_lowest_mm);
+    j.key("grains_highest_mm").value(la.grains_highest_mm);
+    j.key("centres_highest_mm").value(la.centres_highest_mm);
     j.key("processes").begin_array().value("translation");
     if (layer.rotation) j.value("rotation");
     if (layer.sliding) j.value("sliding");
@@ -270,9 +273,11 @@ std::string summary(const Pack& pack, const PackAnalysis& a) {
   if (a.layers.size() > 1)
     for (std::size_t l = 0; l < a.layers.size(); ++l) {
       const LayerAnalysis& la = a.layers[l];
-      std::snprintf(buf, sizeof buf, "layer %zu%s: %.3f-%.3f mm, %zu grains, porosity %.2f %%, sorting P75/P25 %.3f\n",
+      std::snprintf(buf, sizeof buf,
+                    "layer %zu%s: %.3f-%.3f mm (its grains %.3f-%.3f, centres up to %.3f), %zu grains, porosity %.2f %%, "
+                    "sorting P75/P25 %.3f\n",
                     l + 1, l < pack.scene.first_own_layer ? " (foundation)" : "", la.bottom_mm, la.top_mm,
-                    la.grains_in_box, 100.0 * la.porosity, la.sorting.paper_p75_over_p25);
+                    la.grains_lowest_mm, la.grains_highest_mm, la.centres_highest_mm, la.grains_in_box, 100.0 * la.porosity, la.sorting.paper_p75_over_p25);
       out += buf;
     }
   return out;

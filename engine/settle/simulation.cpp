@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 
+#include "deposit_surface.h"
 #include "falling_grain.h"
 #include "finite_volume_grid.h"
 #include "grain_library.h"
@@ -94,6 +95,13 @@ class Run final : public SettlingClient {
         layer_(scene.first_own_layer) {
     // The Embree scene is only made when the ray bound is asked for (RunOptions::use_ray_bound).
     if (options.use_ray_bound) rays_.emplace(store_, origin_);
+    // The deposit's surface is only kept where a layer below the last is deposited (its median
+    // ends that layer); the last layer, a scene without layers, ends by the full rule.
+    if (scene.layers.size() >= scene.first_own_layer + 2) {
+      surface_.emplace(origin_.x, origin_.z, size_.x, size_.z, origin_.y, 0.5 * library_.smallest_sieve,
+                       periodic_);
+      surface_->set_level(layer_level());
+    }
     stream_.emplace(scene_, library_, layer_, 0);
     for (int w = 0; w < threads; ++w)
       workers_.push_back(std::make_unique<Worker>(process_scenes_, store_, grid_,
@@ -108,6 +116,7 @@ class Run final : public SettlingClient {
     take_grains_of(old);
     above_in_a_row_ = old.stats.above_in_a_row;
     layer_ = old.stats.layer;
+    if (surface_) surface_->set_level(layer_level());
     stream_.emplace(scene_, library_, layer_, old.stats.layer_first_grain);
     while (stream_->generated() < processed_) stream_->next();
   }
@@ -118,6 +127,7 @@ class Run final : public SettlingClient {
     take_grains_of(base);
     above_in_a_row_ = 0;
     layer_ = scene_.first_own_layer;
+    if (surface_) surface_->set_level(layer_level());
     stream_.emplace(scene_, library_, layer_, processed_);
   }
 
@@ -125,6 +135,8 @@ class Run final : public SettlingClient {
   void take_grains_of(const Pack& pack) {
     resume_from(pack, store_, grid_, options_.on_name);
     if (rays_) rays_->update();
+    if (surface_)
+      for (std::uint32_t id = 0; id < store_.size(); ++id) add_to_surface(id);
     stats_ = pack.stats;
     stats_.stop_reason.clear();
     processed_ = pack.stats.grains_generated;
@@ -223,11 +235,15 @@ class Run final : public SettlingClient {
     const SettledGrain rec = settled_record(spec, grain, world_, path.translations + path.rotations);
     const std::uint32_t id = store_.add(rec, spec.prototype.topology, world_);
     grid_.insert(id, rec.cg, rec.bounding_radius);
+    if (surface_) add_to_surface(id);
 
-    // A layer is full when full_after grains in a row settle entirely above its top (the last
-    // layer's top is the box top); then the next layer begins with the next grain.
-    above_in_a_row_ = rec.bounds.lo.y > origin_.y + scene_.layers[layer_].top_mm ? above_in_a_row_ + 1 : 0;
-    if (above_in_a_row_ >= scene_.layers[layer_].full_after) {
+    // A layer below the last ends when the deposit's surface reaches its top (its median: half
+    // the floor covered to the top or higher); grains that sift into the pores below do not
+    // raise it. The last layer's top is the box top: it is full when full_after grains in a row
+    // settle entirely above it. Then the next layer begins with the next grain.
+    above_in_a_row_ = rec.bounds.lo.y > layer_level() ? above_in_a_row_ + 1 : 0;
+    const bool last_layer = layer_ + 1 == scene_.layers.size();
+    if (last_layer ? above_in_a_row_ >= scene_.layers[layer_].full_after : surface_->reached(0.5)) {
       if (layer_ + 1 == scene_.layers.size()) {
         stats_.stop_reason = "full";
         return CommitResult::over;
@@ -235,10 +251,16 @@ class Run final : public SettlingClient {
       if (store_.size() >= grain_cap_) return CommitResult::over;
       ++layer_;
       above_in_a_row_ = 0;
+      surface_->set_level(layer_level());
       stream_.emplace(scene_, library_, layer_, processed_);
       return CommitResult::new_layer;
     }
     return below_cap();
+  }
+
+  double layer_level() const { return origin_.y + scene_.layers[layer_].top_mm; }
+  void add_to_surface(std::uint32_t id) {
+    surface_->add(store_.xs(id), store_.ys(id), store_.zs(id), store_.topology(id).triangles);
   }
 
   CommitResult below_cap() const { return store_.size() < grain_cap_ ? CommitResult::next : CommitResult::over; }
@@ -275,6 +297,7 @@ class Run final : public SettlingClient {
   SettledStore store_;
   FiniteVolumeGrid grid_;
   std::optional<RayIndex> rays_;  // with RunOptions::use_ray_bound only
+  std::optional<DepositSurface> surface_;  // with a layer below the last to deposit only
   const bool periodic_;
   std::uint32_t layer_;                // the layer being deposited
   std::optional<GrainStream> stream_;  // its grains

@@ -91,24 +91,26 @@ std::size_t count_layer(const Pack& p, std::uint32_t layer) {
 
 class LayerTest : public ::testing::TestWithParam<const char*> {};
 
-TEST_P(LayerTest, FirstLayerIsTheSceneAloneFilledToItsTop) {
+// Layer 1 is the same grains alone in a box that ends at its top, up to the grain where the
+// deposit's surface reached that top: the alone pack's first grains, bit for bit (the alone
+// scene has one layer and goes on until its box is full).
+TEST_P(LayerTest, FirstLayerIsTheSceneAloneUpToItsTop) {
   const Pack layered = run(two_layers(GetParam()));
   const Pack alone = run(first_layer_alone(GetParam()));
   ASSERT_EQ(alone.stats.stop_reason, "full");
   ASSERT_EQ(layered.stats.stop_reason, "full");
   const std::size_t n1 = count_layer(layered, 0);
-  ASSERT_EQ(n1, alone.grains.size());
+  ASSERT_GT(n1, 0u);
+  ASSERT_LE(n1, alone.grains.size());
   expect_same_grains(layered, 0, alone, n1);
   // Layer 2 was deposited (more grains than the ones the full rule needs) and lies above
-  // layer 1's top. (A "t" pack towers far above its top, so only "tr" is checked for that.)
+  // layer 1's top.
   std::vector<double> heights;
   for (const PackGrain& g : layered.grains)
     if (g.layer == 1) heights.push_back(g.cg[1]);
   EXPECT_GT(heights.size(), std::size_t{2 * layered.scene.full_after});
-  if (GetParam() == kTR) {
-    std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
-    EXPECT_GT(heights[heights.size() / 2], 0.8);
-  }
+  std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+  EXPECT_GT(heights[heights.size() / 2], 0.8);
 }
 
 TEST_P(LayerTest, EveryGrainOfLayerTwoWasDroppedAfterTheLastOfLayerOne) {
@@ -303,6 +305,103 @@ TEST(PackFileVersion, VersionTwoFilesStillRead) {
   EXPECT_EQ(back.shapes, layered.shapes);
   EXPECT_EQ(back.scene.layers.size(), 2u);
 }
+
+
+// Where a layer ends (README.md, "Layers"): layer 1's grains lie within one of its largest
+// grains D of its top (each reaches below top + D, and 99 % of the centres lie below it), for coarse and fine grains, with stop sides and periodic ones, and layer 2
+// lies on it. Before the surface rule, one grain dropping into a hole reset the count of
+// "full_after in a row above the top" and 0.2-0.63 mm grains filled a 3 mm box nearly to its
+// top (centres up to 2.87 mm over top = 1.5). Heights are measured here from the pack's own
+// vertices and centres, and compared with what analyze() reports. (Translation alone builds a
+// ballistic deposit, whose towers rise above any surface: docs/pathway.md.)
+struct BoundaryCase {
+  const char* name;
+  double box, top, d_min, d_max;
+  const char* sides;
+  const char* processes;
+};
+
+std::string boundary_scene(const BoundaryCase& c) {
+  char buf[1200];
+  std::snprintf(buf, sizeof buf, R"([box]
+size = [%g, %g, %g]
+[run]
+seed = 4
+processes = %s
+[boundaries]
+sides = "%s"
+[[layer]]
+top = %g
+[[layer.grain]]
+type = "quartz"
+fractions = [{ min = %g, max = %g, mass_percent = 100.0 }]
+[[layer]]
+[[layer.grain]]
+type = "feldspar"
+fractions = [{ min = %g, max = %g, mass_percent = 100.0 }]
+)",
+                c.box, c.box, c.box, c.processes, c.sides, c.top, c.d_min, c.d_max, c.d_min, c.d_max);
+  return buf;
+}
+
+void PrintTo(const BoundaryCase& c, std::ostream* os) { *os << c.name; }
+
+class LayerBoundary : public ::testing::TestWithParam<BoundaryCase> {};
+
+TEST_P(LayerBoundary, LayerOneEndsWithinALargestGrainOfItsTop) {
+  const BoundaryCase& c = GetParam();
+  const Pack p = run(boundary_scene(c), 2);
+  ASSERT_EQ(p.stats.stop_reason, "full");
+  double highest_centre = -1.0, highest_point = -1.0;
+  std::vector<double> upper_centres;
+  std::size_t lower = 0, centres_above = 0;
+  for (std::size_t g = 0; g < p.grains.size(); ++g) {
+    const PackGrain& pg = p.grains[g];
+    if (pg.layer == 1) {
+      upper_centres.push_back(pg.cg[1]);
+      continue;
+    }
+    ++lower;
+    double lowest = pg.cg[1], highest = pg.cg[1];
+    for (std::uint32_t v = 0; v < p.vertex_count(g); ++v) {
+      lowest = std::min(lowest, p.vertex(g, v)[1]);
+      highest = std::max(highest, p.vertex(g, v)[1]);
+    }
+    EXPECT_LE(lowest, c.top + c.d_max) << "grain " << g << " of layer 1 (top " << c.top << " mm)";
+    centres_above += pg.cg[1] > c.top + c.d_max;
+    highest_centre = std::max(highest_centre, pg.cg[1]);
+    highest_point = std::max(highest_point, highest);
+  }
+  // No grain more than a largest grain above the top; the centres too, but for the odd grain
+  // on a peak of the rough surface (centres up to 1.15 D above at the time of writing).
+  EXPECT_LE(static_cast<double>(centres_above), 0.01 * static_cast<double>(lower)) << centres_above << " of " << lower;
+  // Layer 1 filled its slab: it reaches its top, and holds at least the grains that a slab at
+  // 50 % porosity holds (the mean grain's volume from the mean size).
+  ASSERT_GT(lower, 0u);
+  EXPECT_GT(highest_point, c.top);
+  const double mean_d = 0.5 * (c.d_min + c.d_max);
+  const double slab_grains = 0.5 * c.box * c.box * c.top / (3.14159265358979 / 6.0 * mean_d * mean_d * mean_d);
+  EXPECT_GT(static_cast<double>(lower), 0.5 * slab_grains);
+  // Layer 2 lies on it: most of its grains above layer 1's top.
+  ASSERT_GT(upper_centres.size(), 0u);
+  std::nth_element(upper_centres.begin(), upper_centres.begin() + upper_centres.size() / 4, upper_centres.end());
+  EXPECT_GT(upper_centres[upper_centres.size() / 4], c.top);
+  // The report says where layer 1's grains are.
+  const PackAnalysis a = analyze(p);
+  ASSERT_EQ(a.layers.size(), 2u);
+  EXPECT_DOUBLE_EQ(a.layers[0].centres_highest_mm, highest_centre);
+  EXPECT_DOUBLE_EQ(a.layers[0].grains_highest_mm, highest_point);
+  EXPECT_GE(a.layers[0].grains_lowest_mm, -1e-9);
+  EXPECT_LT(a.layers[0].grains_lowest_mm, c.d_max);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Grains, LayerBoundary,
+    ::testing::Values(BoundaryCase{"coarse_stop", 3.0, 1.5, 0.2, 0.63, "stop", kTR},
+                      BoundaryCase{"coarse_periodic", 3.0, 1.5, 0.2, 0.63, "periodic", kTR},
+                      BoundaryCase{"fine_wall", 1.2, 0.6, 0.063, 0.125, "wall", kTR},
+                      BoundaryCase{"fine_periodic", 1.2, 0.6, 0.063, 0.125, "periodic", kTR}),
+    [](const auto& param_info) { return std::string(param_info.param.name); });
 
 }  // namespace
 }  // namespace s3d

@@ -4,6 +4,9 @@
 // contains its CG's vertical projection.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "settle3d/simulation.h"
 #include "tests/pack/pack_checks.h"
 
@@ -47,6 +50,36 @@ INSTANTIATE_TEST_SUITE_P(
         PackCase{"tr_floor_stop", "quartz_fine_medium_tr.toml", SidesMode::stop, FloorMode::stop, false},
         PackCase{"trs_floor_stop", "quartz_fine_medium_trs.toml", SidesMode::stop, FloorMode::stop, true}),
     [](const ::testing::TestParamInfo<PackCase>& p) { return std::string(p.param.name); });
+
+// The README's layered scene (coarse, medium, fine; periodic sides): checked like any rotation
+// pack, and each layer below the last ends at its top: every grain of it reaches below its top
+// plus its largest grain (before the surface rule, layer 3 began 0.4 mm above layer 2's top).
+TEST(LayeredPack, FiningUpwardIsStableAndItsLayersEndAtTheirTops) {
+  const Pack pack = run_scene(load_scene(std::string(SETTLE3D_SCENES) + "/fining_upward_tr.toml"));
+  ASSERT_EQ(pack.scene.layers.size(), 3u);
+  EXPECT_EQ(pack.stats.stop_reason, "full");
+  EXPECT_EQ(pack.stats.forced_stops, 0u);
+  expect_no_interpenetration(pack);
+  expect_every_grain_stable(pack);
+  std::vector<double> largest(3, 0.0);
+  for (std::size_t l = 0; l < 3; ++l) {
+    const Layer& layer = pack.scene.layers[l];
+    for (std::uint32_t k = layer.first_kind; k < layer.first_kind + layer.kind_count; ++k)
+      for (const SizeFraction& f : pack.scene.grains[k].fractions) largest[l] = std::max(largest[l], f.max_mm);
+  }
+  std::vector<std::size_t> per_layer(3, 0);
+  for (std::size_t g = 0; g < pack.grains.size(); ++g) {
+    const std::uint32_t l = pack.grains[g].layer;
+    ++per_layer[l];
+    if (l == 2) continue;
+    double lowest = pack.grains[g].cg[1];
+    for (std::uint32_t v = 0; v < pack.vertex_count(g); ++v) lowest = std::min(lowest, pack.vertex(g, v)[1]);
+    EXPECT_LE(lowest, pack.scene.layers[l].top_mm + largest[l]) << "grain " << g << " of layer " << l + 1;
+  }
+  // A 4 x 4 x 1.2 mm slab holds about 40 grains of 0.63-1 mm, the others hundreds.
+  EXPECT_GT(per_layer[0], 20u);
+  for (std::size_t l = 1; l < 3; ++l) EXPECT_GT(per_layer[l], 200u) << "layer " << l + 1;
+}
 
 }  // namespace
 }  // namespace s3d::test

@@ -26,7 +26,11 @@ struct SortingCoefficients {
 // One bed of a layered pack (Scene::layers): the slab from the layer below's top to its own, and
 // the grains of its kinds.
 struct LayerAnalysis {
-  double bottom_mm = 0.0, top_mm = 0.0;  // above the floor
+  double bottom_mm = 0.0, top_mm = 0.0;  // above the floor: the slab the scene asks for
+  // Where its settled grains actually lie, above the floor: the lowest and highest point of any of
+  // them and the highest centre (fine grains sift below bottom_mm; a layer ends when the
+  // deposit's surface reaches its top, so grains stand above it by up to about a grain).
+  double grains_lowest_mm = 0.0, grains_highest_mm = 0.0, centres_highest_mm = 0.0;
   std::size_t grains_in_box = 0;         // its grains with any part inside the box
   double porosity = 0.0;                 // of the slab, every grain clipped to it exactly
   SortingCoefficients sorting;           // of its grains (mass inside the box)
