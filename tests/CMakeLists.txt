@@ -40,6 +40,7 @@ settle3d_test(engine_tests
   engine/axial_index_test.cpp
   engine/properties_test.cpp
   engine/visit_stamps_test.cpp
+  engine/deposit_surface_test.cpp
 )
 target_compile_definitions(engine_tests PRIVATE SETTLE3D_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 

@@ -62,10 +62,21 @@ void DepositSurface::add_triangle(const double* px, const double* py, const doub
   // Cell i's centre is x0 + (i + 0.5) hx: the centres within [min, max] of the projection.
   const auto first = [](double lo, double o, double h) { return static_cast<long long>(std::ceil((lo - o) / h - 0.5)); };
   const auto last = [](double hi, double o, double h) { return static_cast<long long>(std::floor((hi - o) / h - 0.5)); };
-  const long long i0 = first(std::min({px[0], px[1], px[2]}), x0_, hx_);
-  const long long i1 = std::min(last(std::max({px[0], px[1], px[2]}), x0_, hx_), i0 + static_cast<long long>(nx_) - 1);
-  const long long k0 = first(std::min({pz[0], pz[1], pz[2]}), z0_, hz_);
-  const long long k1 = std::min(last(std::max({pz[0], pz[1], pz[2]}), z0_, hz_), k0 + static_cast<long long>(nz_) - 1);
+  long long i0 = first(std::min({px[0], px[1], px[2]}), x0_, hx_);
+  long long i1 = last(std::max({px[0], px[1], px[2]}), x0_, hx_);
+  long long k0 = first(std::min({pz[0], pz[1], pz[2]}), z0_, hz_);
+  long long k1 = last(std::max({pz[0], pz[1], pz[2]}), z0_, hz_);
+  // Walls: the cells inside the box; periodic sides: one period at most (each cell once).
+  const long long nx = static_cast<long long>(nx_), nz = static_cast<long long>(nz_);
+  if (periodic_) {
+    i1 = std::min(i1, i0 + nx - 1);
+    k1 = std::min(k1, k0 + nz - 1);
+  } else {
+    i0 = std::max(i0, 0LL);
+    i1 = std::min(i1, nx - 1);
+    k0 = std::max(k0, 0LL);
+    k1 = std::min(k1, nz - 1);
+  }
   // A centre on a shared edge belongs to both triangles (a small tolerance keeps it from
   // falling between them); the height is clamped to the triangle's own.
   const double tol = -1e-12;
