@@ -237,7 +237,10 @@ int cmd_run(const RunArgs& args) {
     std::cout << "report: " << (out / "report.json").string() << "\n";
     if (!removed.empty())
       std::cout << "removed " << count_files(removed.size()) << " of the earlier run (--overwrite)\n";
+    std::cout.flush();
   }
+  // Also with --quiet: the pack is not what the scene asked for (report.json keeps them too).
+  for (const std::string& w : s3d::run_warnings(pack, analysis)) std::fprintf(stderr, "warning: %s\n", w.c_str());
   return pack.stats.stop_reason == "interrupted" ? 130 : 0;
 }
 

@@ -1,4 +1,7 @@
+#include <algorithm>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "atomic_file.h"
 #include "json_writer.h"
@@ -94,6 +97,9 @@ void report_members(JsonWriter& j, const Pack& pack, const PackAnalysis& a) {
   j.key("removed_jammed").value(ull(st.removed_jammed));
   j.key("forced_stops").value(ull(st.forced_stops));
   j.key("stop_reason").value(st.stop_reason);
+  j.key("warnings").begin_array();
+  for (const std::string& w : run_warnings(pack, a)) j.value(w);
+  j.end_array();
 
   j.key("bulk_volume_mm3").value(a.bulk_volume_mm3);
   j.key("grain_volume_mm3").value(a.grain_volume_mm3);
@@ -245,6 +251,51 @@ void write_analysis_json(const Pack& pack, const PackAnalysis& a, const Analysis
   }
   j.end_object();
   write_file_atomically(path, j.str());
+}
+
+std::vector<std::string> run_warnings(const Pack& pack, const PackAnalysis& a) {
+  std::vector<std::string> out;
+  const Scene& scene = pack.scene;
+  const RunStats& st = pack.stats;
+  char buf[768];
+  // Most settled grains outside the box: a pack of towers (a full box leaves about full_after
+  // grains above its top; the paper's translation model about half of them).
+  const std::size_t outside = a.grains_settled - a.grains_in_box;
+  if (a.grains_settled > 0 && 3 * outside > 2 * a.grains_settled) {
+    double largest = 0.0;
+    for (const PackGrain& g : pack.grains) largest = std::max(largest, g.max_diameter);
+    const double width = std::min(scene.box_size[0], scene.box_size[2]);
+    bool rotation = false;
+    for (const Layer& l : layers_of(scene)) rotation = rotation || l.rotation;
+    std::string why;
+    if (!rotation) {
+      why = "translation alone stops each grain where it first touches, so grains stack into towers above the box; "
+            "add \"rotation\" to the processes";
+    } else if (scene.sides == SidesMode::stop) {
+      std::snprintf(buf, sizeof buf,
+                    "with sides = \"stop\" a grain stops where it touches a side wall, and grains up to %.3g mm long "
+                    "bridge a box %.3g mm wide; use sides = \"wall\" or \"periodic\", or a wider box",
+                    largest, width);
+      why = buf;
+    } else {
+      std::snprintf(buf, sizeof buf, "the box (%.3g mm wide) is narrow for grains up to %.3g mm long; widen it", width,
+                    largest);
+      why = buf;
+    }
+    std::snprintf(buf, sizeof buf, "%zu of the %zu settled grains (%.0f %%) lie entirely outside the box, %zu in it: ",
+                  outside, a.grains_settled, 100.0 * double(outside) / double(a.grains_settled), a.grains_in_box);
+    out.push_back(buf + why);
+  }
+  if (st.grains_generated > 0 && 2 * st.removed_jammed > st.grains_generated) {
+    std::snprintf(buf, sizeof buf,
+                  "%llu of the %llu dropped grains (%.0f %%) were removed jammed: they could neither come to rest nor "
+                  "move on (docs/pathway.md, \"Hard cases\"); very flat or long grains jam most, and the pack holds "
+                  "only the grains that settled",
+                  (unsigned long long)st.removed_jammed, (unsigned long long)st.grains_generated,
+                  100.0 * double(st.removed_jammed) / double(st.grains_generated));
+    out.push_back(buf);
+  }
+  return out;
 }
 
 void write_report(const Pack& pack, const PackAnalysis& analysis, const std::filesystem::path& path) {

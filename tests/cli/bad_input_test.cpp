@@ -297,5 +297,40 @@ TEST(Cli, HelpAndValidateSucceed) {
   EXPECT_NE(ok.out.find("ok"), std::string::npos);
 }
 
+// A pack most of whose grains stand above the box (translation alone: each long grain stops
+// where it first touches) is said on stderr with its cause, also with --quiet, and kept in
+// report.json; an ordinary pack (a third of its grains above the top, as the full rule leaves
+// them in a small box) has no warning.
+TEST(RunWarnings, TowersAboveTheBoxAreSaidWithTheirCause) {
+  ScratchDir dir("towers");
+  const auto scene = dir / "towers.toml";
+  write_text(scene, R"([box]
+size = [0.4, 1.0, 0.4]
+[run]
+seed = 1
+processes = ["translation"]
+[[grain]]
+type = "quartz"
+shape = "ellipsoid"
+axis_ratios = [1.0, 0.15, 0.15]
+fractions = [{ min = 0.04, max = 0.05, mass_percent = 100.0 }]
+)");
+  const CommandResult r = run_settle3d("run '" + scene.string() + "' -o '" + (dir / "out").string() + "' --quiet", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("lie entirely outside the box"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("add \"rotation\""), std::string::npos) << r.err;
+  const std::string report = read_text(dir / "out" / "report.json");
+  const std::size_t w = report.find("\"warnings\": [");
+  ASSERT_NE(w, std::string::npos);
+  EXPECT_NE(report.find("lie entirely outside the box", w), std::string::npos);
+
+  write_text(scene, kGood);
+  const CommandResult ok = run_settle3d("run '" + scene.string() + "' -o '" + (dir / "ok").string() + "'", dir.path());
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_EQ(ok.err.find("warning"), std::string::npos) << ok.err;
+  EXPECT_NE(read_text(dir / "ok" / "report.json").find("\"warnings\": []"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace s3d::test

@@ -1211,5 +1211,30 @@ TEST(ExportFiles, WritesReplaceWholeFilesAndLeaveNoTemporaries) {
   EXPECT_TRUE(fs::is_directory(dir / "late.stl"));
 }
 
+// The run's warnings from its figures alone: most dropped grains jammed, most settled grains
+// outside the box (with the cause the scene points to), and none at the thresholds' other side.
+TEST(RunWarnings, JammedAndOutsideGrainsAtTheirThresholds) {
+  Pack p;
+  p.scene.sides = SidesMode::wall;
+  p.scene.rotation = true;
+  p.stats.grains_generated = 100;
+  PackAnalysis a;
+  a.grains_settled = 60;
+  a.grains_in_box = 20;  // 40 of 60 outside: two thirds, not more
+  p.stats.removed_jammed = 50;  // half, not more
+  EXPECT_TRUE(run_warnings(p, a).empty());
+  a.grains_in_box = 19;
+  p.stats.removed_jammed = 51;
+  const std::vector<std::string> w = run_warnings(p, a);
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_NE(w[0].find("41 of the 60 settled grains (68 %) lie entirely outside the box, 19 in it"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("narrow"), std::string::npos) << w[0];
+  EXPECT_NE(w[1].find("51 of the 100 dropped grains (51 %) were removed jammed"), std::string::npos) << w[1];
+  p.scene.sides = SidesMode::stop;
+  EXPECT_NE(run_warnings(p, a)[0].find("sides = \"stop\""), std::string::npos);
+  p.scene.rotation = false;
+  EXPECT_NE(run_warnings(p, a)[0].find("translation alone"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace s3d

@@ -53,6 +53,11 @@ struct AnalysisExtras {
 void write_analysis_json(const Pack& pack, const PackAnalysis& analysis, const AnalysisExtras& extras,
                          const std::filesystem::path& path);
 
+// What makes a run's pack unlike what its scene asked for, in words for the user, with the
+// likely cause: most settled grains lying entirely outside the box (towers), or most dropped
+// grains removed jammed. Empty for an ordinary pack; report.json keeps them as "warnings".
+std::vector<std::string> run_warnings(const Pack& pack, const PackAnalysis& analysis);
+
 // Short human summary for the end of a run.
 std::string summary(const Pack& pack, const PackAnalysis& analysis);
 
