@@ -497,6 +497,9 @@ int cmd_mesh(const std::string& pack_path, const std::string& out, std::optional
               "%zu tetrahedra with one below 5 deg (TetGen -%s; histograms in mesh.json)\n",
               q.radius_ratio_median, q.radius_ratio_max, q.above_ratio_1000, q.min_dihedral_deg, q.max_dihedral_deg,
               q.below_dihedral_5deg, r.switches.c_str());
+  if (!r.failed_attempts.empty())
+    std::printf("%zu attempt(s) failed before this one (mesh.json, failed_attempts), the first: %s\n",
+                r.failed_attempts.size(), r.failed_attempts.front().c_str());
   if (r.boundary_steiner)
     std::printf("note: meshed without -Y and -q (%s): %zu Steiner points on the surfaces (grain faces split, same "
                 "geometry; region volumes within %.2g of the grains'), no quality bound (docs/analysis.md)\n",

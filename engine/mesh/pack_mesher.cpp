@@ -1,3 +1,4 @@
+#include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -28,6 +29,7 @@
 #include "mesh_quality.h"
 #include "settle3d/errors.h"
 #include "settle3d/mesh.h"
+#include "tetgen_log.h"
 #include "text_format.h"
 #include "window_clip.h"
 
@@ -182,19 +184,46 @@ bool take(const std::vector<char>& data, std::size_t& at, T* out, std::size_t co
   return true;
 }
 
+// What TetGen printed in the child (its stdout and stderr, captured in an unnamed temporary
+// file), cut to its last lines that say something (tetgen_log.h), for the message of a failed
+// attempt; a successful run's output is dropped, so none of it reaches the user's terminal.
+std::string tetgen_said(std::FILE* log) {
+  if (!log) return {};
+  std::fflush(log);
+  const int fd = ::fileno(log);
+  const off_t size = ::lseek(fd, 0, SEEK_END);
+  if (size <= 0) return {};
+  const off_t keep = std::min<off_t>(size, 1 << 14);  // the end is what explains the failure
+  std::string text(static_cast<std::size_t>(keep), '\0');
+  if (::pread(fd, text.data(), text.size(), size - keep) != keep) return {};
+  return tetgen_last_lines(text);
+}
+
 // TetGen runs in a child process: besides the errors it reports (handled in run_tetgen), TetGen
 // 1.5 stops on some failures with assert() (seen in boundary recovery on intricate contacts),
 // which would abort the caller; a child that dies is an error like the others. The child sends
-// its result through a pipe (status, then the arrays or the message) and prints TetGen's messages
-// to stderr, leaving the caller's stdout alone. Without fork or pipe, TetGen runs here.
+// its result through a pipe (status, then the arrays or the message); what TetGen prints goes to
+// a temporary file, whose last lines join the message of a failed attempt (tetgen_said), leaving
+// the caller's stdout and stderr alone. Without fork or pipe, TetGen runs here.
 //
 // TetGen's quality refinement can run on for hours around a tiny feature; after time_limit_s
 // (> 0) the child is killed and that is an error like the others. The child also dies with its
 // parent (Linux), so an interrupted `mesh` leaves no TetGen behind.
+std::string said(std::FILE* log) {
+  const std::string s = tetgen_said(log);
+  return s.empty() ? s : " (TetGen: " + s + ")";
+}
+
 TetMesh tetrahedralize_isolated(const std::string& switches, tetgenio& in, double time_limit_s) {
   int fds[2];
   if (::pipe(fds) != 0) return tetrahedralize_here(switches, in);
   std::fflush(nullptr);
+  struct LogFile {
+    std::FILE* f = std::tmpfile();
+    ~LogFile() {
+      if (f) std::fclose(f);
+    }
+  } log;
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(fds[0]);
@@ -206,7 +235,11 @@ TetMesh tetrahedralize_isolated(const std::string& switches, tetgenio& in, doubl
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
 #endif
     ::close(fds[0]);
-    ::dup2(STDERR_FILENO, STDOUT_FILENO);
+    const int sink = log.f ? ::fileno(log.f) : ::open("/dev/null", O_WRONLY);
+    ::dup2(sink, STDOUT_FILENO);
+    ::dup2(sink, STDERR_FILENO);
+    // Line by line, so that a child killed at the time limit or by an assert leaves its last lines.
+    std::setvbuf(stdout, nullptr, _IOLBF, 0);
     std::int64_t status = 0;
     std::string message;
     TetMesh mesh;
@@ -249,7 +282,7 @@ TetMesh tetrahedralize_isolated(const std::string& switches, tetgenio& in, doubl
         char limit[32];
         std::snprintf(limit, sizeof limit, "%g", time_limit_s);
         throw std::runtime_error(std::string("mesh: TetGen did not finish within ") + limit +
-                                 " s and was stopped (--tetgen-time-limit)");
+                                 " s and was stopped (--tetgen-time-limit)" + said(log.f));
       }
     }
     const ssize_t n = ::read(fds[0], chunk, sizeof chunk);
@@ -263,16 +296,16 @@ TetMesh tetrahedralize_isolated(const std::string& switches, tetgenio& in, doubl
   }
   if (WIFSIGNALED(wstatus))
     throw std::runtime_error("mesh: TetGen crashed (signal " + std::to_string(WTERMSIG(wstatus)) +
-                             ": a failed internal check; its message is on stderr)");
+                             ": a failed internal check)" + said(log.f));
   std::size_t at = 0;
   std::int64_t status = -1;
   if (!WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0 || !take(data, at, &status, 1))
-    throw std::runtime_error("mesh: TetGen ended without a result");
+    throw std::runtime_error("mesh: TetGen ended without a result" + said(log.f));
   if (status != 0) {
     std::uint64_t size = 0;
     std::string message = "mesh: TetGen failed";
     if (take(data, at, &size, 1) && data.size() - at == size) message.assign(data.data() + at, size);
-    throw std::runtime_error(message);
+    throw std::runtime_error(message + said(log.f));
   }
   std::uint64_t sizes[3] = {};
   TetMesh mesh;
@@ -398,6 +431,9 @@ std::string mesh_json(const MeshResult& r) {
   j.key("merge_radius_mm").value(r.merge_radius_mm);
   j.key("merged_nodes").value(static_cast<unsigned long long>(r.merged_nodes));
   j.key("tetgen_switches").value(r.switches);
+  j.key("failed_attempts").begin_array();  // the merge radii and switches tried before, and why they failed
+  for (const std::string& f : r.failed_attempts) j.value(f);
+  j.end_array();
   j.key("boundary_steiner").value(r.boundary_steiner);
   j.key("steiner_points").value(static_cast<unsigned long long>(r.steiner_points));
   j.key("max_region_volume_error_rel").value(r.max_region_volume_error_rel);
@@ -445,6 +481,7 @@ std::string mesh_json(const MeshResult& r) {
 // PLC TetGen meshed, to `poly_only`.
 struct MeshOutput {
   std::filesystem::path dir, poly_only;
+  std::vector<std::string> earlier_failures;  // the attempts before this one, for mesh.json
 };
 
 // Meshing a window: the sub-pack of the grains that reach into it, their ids in the whole pack.
@@ -751,6 +788,7 @@ MeshResult mesh_with_radius(const Pack& pack, double radius, const std::string& 
   const TetShapes shapes = measure_tet_shapes(mesh.points, mesh.tets);
   result.quality = shapes.summary;
   result.switches = switches;
+  result.failed_attempts = output.earlier_failures;
   result.boundary_steiner = switches.find('Y') == std::string::npos;
   result.steiner_points = mesh.points.size() / 3 > n_nodes + 8 ? mesh.points.size() / 3 - (n_nodes + 8) : 0;
   if (!output.poly_only.empty()) {
@@ -915,11 +953,13 @@ MeshResult mesh_or_plc(const Pack& whole, const MeshOptions& options, const Mesh
     for (const double factor : kDefaultRadiusFactors) radii.push_back(factor * kDefaultRadiusFraction * sieve);
   }
   std::string failures;
+  MeshOutput this_output = output;
   auto attempt = [&](double r, const std::string& with) -> std::optional<MeshResult> {
     try {
-      return mesh_with_radius(pack, r, with, output, options, window);
+      return mesh_with_radius(pack, r, with, this_output, options, window);
     } catch (const std::runtime_error& e) {
-      failures += "\n  radius " + format_mm(r) + " mm, -" + with + ": " + e.what();
+      this_output.earlier_failures.push_back("radius " + format_mm(r) + " mm, -" + with + ": " + e.what());
+      failures += "\n  " + this_output.earlier_failures.back();
       if (options.progress) options.progress("merge radius " + format_mm(r) + " mm, -" + with + " failed (" + e.what() + ")");
       return std::nullopt;
     }
@@ -942,12 +982,12 @@ MeshResult mesh_or_plc(const Pack& whole, const MeshOptions& options, const Mesh
 }  // namespace
 
 MeshResult mesh_pack(const Pack& pack, const MeshOptions& options, const std::filesystem::path& dir) {
-  return mesh_or_plc(pack, options, {dir, {}});
+  return mesh_or_plc(pack, options, {dir, {}, {}});
 }
 
 MeshResult write_tetgen_plc(const Pack& pack, const MeshOptions& options, const std::filesystem::path& poly_file) {
   if (poly_file.empty()) throw InputError("mesh: no .poly file name given");
-  return mesh_or_plc(pack, options, {{}, poly_file});
+  return mesh_or_plc(pack, options, {{}, poly_file, {}});
 }
 
 }  // namespace s3d

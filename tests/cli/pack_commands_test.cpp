@@ -310,6 +310,16 @@ TEST_F(PackCommands, MeshWritesTetgenFilesAndReportsTheMergeRadius) {
   EXPECT_GT(poly_nodes, 8u);
 }
 
+// TetGen's own output (here its -V report) never reaches the terminal, and mesh.json lists the
+// attempts that failed before the one that meshed (none here).
+TEST_F(PackCommands, MeshKeepsTetgensOutputOffTheTerminal) {
+  const CommandResult r = settle3d("mesh out/pack.s3d -o mesh_verbose --merge-radius 0.004 --tetgen V");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_EQ(r.out.find("memorypools"), std::string::npos) << r.out;
+  EXPECT_NE(read_text(dir() / "mesh_verbose/mesh.json").find("\"failed_attempts\": []"), std::string::npos);
+}
+
 TEST_F(PackCommands, PolyExportIsThePlcTetgenMeshed) {
   // Without --raw: the cleaned PLC with the box and a region per grain and the pore, as TetGen
   // meshed it; --raw: the grains as they are, with a warning.

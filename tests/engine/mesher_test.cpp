@@ -19,6 +19,7 @@
 #include "contact_cleanup.h"
 #include "icosphere.h"
 #include "topology.h"
+#include "tetgen_log.h"
 #include "window_clip.h"
 #include "morphology.h"
 #include "rng.h"
@@ -290,14 +291,22 @@ TEST(Mesher, OverlappingGrainsAreAnError) {
   // not even with the largest radius the default tries (3 %).
   const Pack pack = two_icosahedra(-0.02);
   const fs::path dir = temp_dir("overlap");
+  // What TetGen prints (its child process shares this stderr; -V makes it talk) stays out of the
+  // terminal: the attempt's message ends with its last lines instead.
+  MeshOptions verbose;
+  verbose.tetgen_switches = "V";
+  ::testing::internal::CaptureStderr();
   try {
-    mesh_pack(pack, {}, dir);
+    mesh_pack(pack, verbose, dir);
     ADD_FAILURE() << "no error";
   } catch (const InputError&) {
     ADD_FAILURE() << "an overlap is not a bad option";
   } catch (const std::runtime_error& e) {
+    const std::string printed = ::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(printed, "");
     const std::string what = e.what();
     EXPECT_NE(what.find("mesh:"), std::string::npos) << what;
+    EXPECT_NE(what.find("(TetGen: "), std::string::npos) << what;
     // Where TetGen itself gave up, the PLC it was given is kept, named in the message, for
     // `tetgen -d`.
     const auto at = what.find("the PLC it was given: ");
@@ -640,4 +649,24 @@ TEST(Mesher, WindowOutsideTheBoxIsRefused) {
 }
 
 }  // namespace
+// TetGen's output cut to what explains a failure (tetgen_log.h): its last lines that say
+// something, banners and blank lines dropped, at most three, in order.
+TEST(TetgenLog, LastLinesThatSaySomething) {
+  EXPECT_EQ(tetgen_last_lines(""), "");
+  EXPECT_EQ(tetgen_last_lines("\n \n***\n"), "");
+  const std::string log =
+      "Delaunizing vertices...\n"
+      "  Recovering segments.\n\n"
+      "!! !! !! !! !! !! !!\n"
+      "BUG Report! Please report this bug to hsi@wias-berlin.de. Include\n"
+      "  the message above, your input data set, and the exact\r\n"
+      "=================================================\n"
+      "tetgen: predicates.cxx:1234: Assertion `0' failed.   \n";
+  EXPECT_EQ(tetgen_last_lines(log),
+            "BUG Report! Please report this bug to hsi@wias-berlin.de. Include / the message above, your input data "
+            "set, and the exact / tetgen: predicates.cxx:1234: Assertion `0' failed.");
+  EXPECT_EQ(tetgen_last_lines(log, 1), "tetgen: predicates.cxx:1234: Assertion `0' failed.");
+  EXPECT_EQ(tetgen_last_lines("no newline at the end"), "no newline at the end");
+}
+
 }  // namespace s3d

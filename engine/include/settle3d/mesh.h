@@ -62,6 +62,9 @@ struct MeshResult {
   double pore_volume_mm3 = 0.0;
   double min_tet_volume_mm3 = 0.0;
   std::string switches;  // the TetGen switches used
+  // The attempts before the one that gave this mesh: "radius R mm, -SWITCHES: why" (TetGen's last
+  // lines included; what TetGen prints never reaches the terminal).
+  std::vector<std::string> failed_attempts;
   // True when TetGen could not recover the cleaned surfaces exactly (-Y) at any radius tried and
   // the mesh was made without -Y (and without -q): TetGen then adds Steiner points on the
   // surfaces, which stay geometrically the same (the volume checks hold), but grain faces are
