@@ -19,7 +19,14 @@ option(SETTLE3D_BUILD_BENCH "Build the benchmarks" ON)
 # -fno-math-errno and -fno-trapping-math change no result (IEEE rounding stays as written); they
 # only let the compiler vectorise the branch-free batched kernels (sqrt without errno, selects
 # over comparisons).
-set(SETTLE3D_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local)
+set(SETTLE3D_WARNINGS -Wall -Wextra -Wpedantic)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  list(APPEND SETTLE3D_WARNINGS -Wshadow=local)
+else()
+  # Clang (the sanitizer and fuzz build, CMakePresets.json): its nearest to GCC's local shadowing;
+  # `bool | bool` is written on purpose in the branch-free filters (no short circuit).
+  list(APPEND SETTLE3D_WARNINGS -Wshadow-uncaptured-local -Wno-bitwise-instead-of-logical)
+endif()
 set(SETTLE3D_FP_FLAGS -ffp-contract=off -fno-fast-math -fno-math-errno -fno-trapping-math)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -75,6 +82,17 @@ if(MPI_CXX_FOUND AND HYPRE_INCLUDE_DIR AND HYPRE_LIBRARY)
 else()
   set(SETTLE3D_DISTRIBUTED OFF)
   message(STATUS "settle3d: no settle3d-mpi (needs MPI and hypre: Debian's libhypre-dev)")
+endif()
+
+# libFuzzer targets for the readers (tests/fuzz), with Clang only: the `sanitize` preset
+# (CMakePresets.json) turns this on with AddressSanitizer and UndefinedBehaviorSanitizer.
+option(SETTLE3D_FUZZ "Build the libFuzzer targets (Clang)" OFF)
+if(SETTLE3D_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SETTLE3D_FUZZ needs Clang (cmake --preset sanitize)")
+  endif()
+  # Coverage feedback for the fuzzer in everything it calls.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 add_subdirectory(kernels)

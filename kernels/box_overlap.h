@@ -21,7 +21,7 @@ S3D_LOOP_BODY void box_overlap_loop(const double* __restrict lx, const double* _
                                     double qlx, double qly, double qlz, double qhx, double qhy, double qhz,
                                     double* __restrict out) {
   for (std::size_t i = 0; i < n; ++i)
-    out[i] = (lx[i] <= qhx) & (qlx <= hx[i]) & (ly[i] <= qhy) & (qly <= hy[i]) & (lz[i] <= qhz) & (qlz <= hz[i])
+    out[i] = ((lx[i] <= qhx) & (qlx <= hx[i]) & (ly[i] <= qhy) & (qly <= hy[i]) & (lz[i] <= qhz) & (qlz <= hz[i]))
                  ? 1.0
                  : 0.0;
 }

@@ -16,9 +16,15 @@ enum class Isa { baseline, avx2, avx512 };
 // the same whoever calls it. GCC 12 failed with an internal compiler error
 // (gimple_expand_vec_cond_expr) on an AVX-512 filter whose baseline twin was inlined into the
 // same caller. The twins run once per block of lanes: a call is nothing against the loop.
-#define S3D_ISA_BASELINE __attribute__((noipa))
-#define S3D_TARGET_AVX2 __attribute__((target("avx2"), noipa))
-#define S3D_TARGET_AVX512 __attribute__((target("avx512f,avx512dq,avx512vl"), noipa))
+// Clang (the sanitizer and fuzz build) has no noipa; noinline keeps the twins apart there.
+#if defined(__clang__)
+#define S3D_NOIPA noinline
+#else
+#define S3D_NOIPA noipa
+#endif
+#define S3D_ISA_BASELINE __attribute__((S3D_NOIPA))
+#define S3D_TARGET_AVX2 __attribute__((target("avx2"), S3D_NOIPA))
+#define S3D_TARGET_AVX512 __attribute__((target("avx512f,avx512dq,avx512vl"), S3D_NOIPA))
 #define S3D_LOOP_BODY inline __attribute__((always_inline))
 inline bool cpu_has_avx2() { return __builtin_cpu_supports("avx2"); }
 inline bool cpu_has_avx512() {

@@ -177,3 +177,8 @@ if(SETTLE3D_BUILD_PYTHON)
   set_tests_properties(Python.Example PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python/settle3d_pkg")
 endif()
+
+# The fuzz targets (tests/fuzz/CMakeLists.txt), in the `sanitize` preset's build.
+if(SETTLE3D_FUZZ)
+  add_subdirectory(fuzz)
+endif()

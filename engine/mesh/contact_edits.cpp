@@ -195,7 +195,10 @@ Complex::Joined Complex::join_pair(std::int32_t a, std::int32_t b, Placement pla
     std::vector<std::tuple<double, std::uint64_t, std::uint64_t>> out;
     for (const std::uint64_t e : edges_a) {
       if (!edge_of(e, a, b)) continue;
-      const auto [u, w] = ends(e);
+      // Named copies, not structured bindings: the lambda below uses them (C++20 allows that,
+      // Clang 14 does not).
+      const auto ends_of_e = ends(e);
+      const std::uint32_t u = ends_of_e.first, w = ends_of_e.second;
       const Vec3 pu = pos_[u], pw = pos_[w];
       const Vec3 lo{std::min(pu.x, pw.x) - r_, std::min(pu.y, pw.y) - r_, std::min(pu.z, pw.z) - r_};
       const Vec3 hi{std::max(pu.x, pw.x) + r_, std::max(pu.y, pw.y) + r_, std::max(pu.z, pw.z) + r_};

@@ -20,7 +20,6 @@ namespace s3d {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr double kDarcy_m2 = 9.869233e-13;  // 1 darcy
 
 const char* axis_name_of(int a) { return a == 0 ? "x" : a == 1 ? "y" : "z"; }
 

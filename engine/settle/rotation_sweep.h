@@ -195,7 +195,6 @@ class RotationSweep {
   // moving triangle (sense -1), moving edge vs settled edge with the settled outward direction.
   LaneBlock<12> point_triangle_, triangle_point_;
   LaneBlock<15> edge_edge_;
-  double lane_angle_[LaneBlock<15>::kCapacity];
 };
 
 }  // namespace s3d
