@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <cctype>
+#include <cstring>
 #include <chrono>
 #include <future>
 #include <limits>
@@ -85,7 +86,57 @@ toml::array to_toml_array(const py::list& list, const std::string& key) {
 // An InputError's message is "FILE[:LINE]: KEY: what is wrong"; SceneError carries the parts.
 PyObject* scene_error_type = nullptr;
 
-[[noreturn]] void raise_scene_error(std::string message) {
+// The engine's messages name the command line's flags; in Python the same option is a keyword
+// argument: "--voxel 5 mm is ..." reads "voxel=5 mm is ...", "--tolerance: must be ..." reads
+// "tolerance: must be ...". Flags without a keyword here (advice such as `--resume DIR`) stay.
+std::string python_names(const std::string& message, const char* voxel_keyword = "voxel") {
+  const std::pair<const char*, const char*> kFlags[] = {
+      {"voxel", voxel_keyword}, {"tolerance", "tolerance"},   {"compute", "compute"},
+      {"axes", "axes"},         {"boundary", "boundary"},     {"labels", "labels"},
+      {"moduli", "moduli"},     {"clay-conductivity", "clay_conductivity"},
+      {"conductivity", "conductivity"}, {"pore-fluid", "pore_fluid"}, {"pore-labels", "pore_labels"},
+      {"window", "window"},     {"density", "density"},       {"saturated", "saturated"},
+      {"max-memory", "max_memory_gb"}, {"seed", "seed"},      {"threads", "threads"},
+      {"max-grains", "max_grains"}, {"kernels", "kernels"},   {"ray-bound", "ray_bound"},
+      {"compaction", "compaction"}, {"quartz-cement", "quartz_cement"}, {"porosity", "porosity"},
+      {"clay-coat", "clay_coat_mm"}, {"force", "force"}};
+  std::string out;
+  std::size_t i = 0;
+  while (i < message.size()) {
+    const bool flag_start = message.compare(i, 2, "--") == 0 && (i == 0 || message[i - 1] == ' ' || message[i - 1] == '(');
+    const std::pair<const char*, const char*>* hit = nullptr;
+    if (flag_start)
+      for (const auto& f : kFlags) {
+        const std::size_t n = std::strlen(f.first);
+        const std::size_t end = i + 2 + n;
+        const bool word_ends = end == message.size() || !(std::isalnum(static_cast<unsigned char>(message[end])) || message[end] == '-');
+        if (message.compare(i + 2, n, f.first) == 0 && word_ends) {
+          hit = &f;
+          break;
+        }
+      }
+    if (!hit) {
+      out += message[i++];
+      continue;
+    }
+    out += hit->second;
+    i += 2 + std::strlen(hit->first);
+    // "--voxel 5" -> "voxel=5", "--pore-fluid air: ..." -> "pore_fluid=air: ..." (a value: a
+    // word with a digit, or one ending in ':'); "--quartz-cement and ..." keeps its space.
+    if (i + 1 < message.size() && message[i] == ' ') {
+      const std::size_t end = std::min(message.find_first_of(" ,)", i + 1), message.size());
+      const std::string word = message.substr(i + 1, end - i - 1);
+      if (!word.empty() && (word.find_first_of("0123456789") != std::string::npos || word.back() == ':')) {
+        out += '=';
+        ++i;
+      }
+    }
+  }
+  return out;
+}
+
+[[noreturn]] void raise_scene_error(std::string message, const char* voxel_keyword = "voxel") {
+  message = python_names(message, voxel_keyword);
   // A dict has no lines worth naming: "<dict>:12: key: ..." becomes "<dict>: key: ...".
   if (message.rfind("<dict>:", 0) == 0) {
     std::size_t end = 7;
@@ -122,11 +173,11 @@ PyObject* scene_error_type = nullptr;
 }
 
 template <typename F>
-auto located(F&& f) {
+auto located(F&& f, const char* voxel_keyword = "voxel") {
   try {
     return f();
   } catch (const s3d::InputError& e) {
-    raise_scene_error(e.what());
+    raise_scene_error(e.what(), voxel_keyword);
   }
 }
 
@@ -650,7 +701,7 @@ PYBIND11_MODULE(settle3d, m) {
             o.voxel_mm = voxel_mm;
             o.max_memory_gb = max_memory_gb;
             auto r = std::make_unique<s3d::DiagenesisResult>(
-                located([&] { py::gil_scoped_release release; return s3d::run_diagenesis(p, o); }));
+                located([&] { py::gil_scoped_release release; return s3d::run_diagenesis(p, o); }, "voxel_mm"));
             py::dict d;
             d["porosity_total"] = r->porosity_total;
             d["porosity_connected"] = r->porosity_connected;

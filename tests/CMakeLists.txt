@@ -60,6 +60,7 @@ settle3d_test(cli_tests
   cli/determinism_test.cpp
   cli/pack_commands_test.cpp
   cli/resume_test.cpp
+  cli/progress_test.cpp
   cli/lost_work_test.cpp
   cli/properties_test.cpp
 )

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <csignal>
 #include <algorithm>
+#include <memory>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -194,11 +195,27 @@ int cmd_run(const RunArgs& args) {
   options.stop = &g_stop;
   const bool progress = !args.quiet && ::isatty(STDERR_FILENO);
   if (progress) {
-    options.progress = [&](const s3d::Progress& p) {
-      std::fprintf(stderr, "\r  %llu grains settled (%llu dropped) | %.0f grains/s | fill %.3f of %.3g mm   ",
-                   (unsigned long long)p.settled, (unsigned long long)p.generated,
-                   p.elapsed_s > 0 ? double(p.settled) / p.elapsed_s : 0.0, p.fill_height,
-                   scene.box_size[1]);
+    // The time left from the rate the fill height rose at since this run's first line (a
+    // resumed run or a deposit starts high): shown once the deposit has risen 5 % of the box.
+    struct Start {
+      bool set = false;
+      double fill = 0.0, elapsed = 0.0;
+    };
+    auto start = std::make_shared<Start>();
+    const double box_height = scene.box_size[1];
+    options.progress = [start, box_height](const s3d::Progress& p) {
+      if (!start->set) *start = {true, p.fill_height, p.elapsed_s};
+      const double fill = std::clamp(p.fill_height, 0.0, box_height);
+      char layer[48] = "";
+      if (p.layers > 1) std::snprintf(layer, sizeof layer, "layer %u of %u | ", p.layer + 1, p.layers);
+      char eta[48] = "";
+      const double risen = fill - std::min(start->fill, box_height), spent = p.elapsed_s - start->elapsed;
+      if (risen > 0.05 * box_height && spent > 0.0)
+        std::snprintf(eta, sizeof eta, " | about %.0f s left", (box_height - fill) * spent / risen);
+      std::fprintf(stderr, "\r  %s%llu grains settled (%llu dropped) | %.0f grains/s | box %.0f %% filled (%.3g of %.3g mm)%s   ",
+                   layer, (unsigned long long)p.settled, (unsigned long long)p.generated,
+                   p.elapsed_s > 0 ? double(p.settled) / p.elapsed_s : 0.0, 100.0 * fill / box_height, fill,
+                   box_height, eta);
       std::fflush(stderr);
     };
   }
@@ -383,6 +400,20 @@ struct ExportArgs {
   bool raw_poly = false;
 };
 
+// A pack TetGen could not mesh is not a user's mistake (exit 2) nor an internal error: exit 1 with
+// what each attempt ran into and what may help (the message of mesh_pack).
+template <class Mesh>
+std::optional<s3d::MeshResult> mesh_or_say_why(Mesh mesh) {
+  try {
+    return mesh();
+  } catch (const s3d::InputError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "settle3d: %s\n", e.what());
+    return std::nullopt;
+  }
+}
+
 int cmd_export(const ExportArgs& args) {
   const s3d::Pack pack = s3d::read_pack_file(args.pack);
   const fs::path out(args.out);
@@ -401,7 +432,9 @@ int cmd_export(const ExportArgs& args) {
   } else if (f == "poly") {
     s3d::MeshOptions o;
     if (::isatty(STDERR_FILENO)) o.progress = [](const std::string& stage) { std::fprintf(stderr, "poly: %s\n", stage.c_str()); };
-    const s3d::MeshResult r = s3d::write_tetgen_plc(pack, o, out);
+    const std::optional<s3d::MeshResult> meshed = mesh_or_say_why([&] { return s3d::write_tetgen_plc(pack, o, out); });
+    if (!meshed) return 1;
+    const s3d::MeshResult& r = *meshed;
     std::printf("%s: TetGen PLC, contacts cleaned up (merge radius %g mm, %zu nodes merged), box and regions; "
                 "TetGen -%s meshed it into %zu tetrahedra\n",
                 out.string().c_str(), r.merge_radius_mm, r.merged_nodes, r.switches.c_str(), r.tetrahedra);
@@ -474,7 +507,7 @@ int cmd_render(const std::string& pack_path, const std::string& out, const std::
 
 int cmd_mesh(const std::string& pack_path, const std::string& out, std::optional<double> merge_radius,
              const std::string& tetgen_switches, const std::string& window, double time_limit_s,
-             const std::string& surfaces) {
+             const std::string& surfaces, bool progress) {
   if (merge_radius && !(*merge_radius > 0.0))
     throw s3d::InputError("mesh: --merge-radius must be > 0 mm (leave it out for the default)");
   const s3d::Pack pack = s3d::read_pack_file(pack_path);
@@ -487,8 +520,11 @@ int cmd_mesh(const std::string& pack_path, const std::string& out, std::optional
   o.tetgen_time_limit_s = time_limit_s;
   using Surfaces = s3d::MeshOptions::Surfaces;
   o.surfaces = surfaces == "exact" ? Surfaces::exact : surfaces == "steiner" ? Surfaces::steiner : Surfaces::automatic;
-  if (::isatty(STDERR_FILENO)) o.progress = [](const std::string& stage) { std::fprintf(stderr, "mesh: %s\n", stage.c_str()); };
-  const s3d::MeshResult r = s3d::mesh_pack(pack, o, dir);
+  if (progress || ::isatty(STDERR_FILENO))
+    o.progress = [](const std::string& stage) { std::fprintf(stderr, "mesh: %s\n", stage.c_str()); };
+  const std::optional<s3d::MeshResult> meshed = mesh_or_say_why([&] { return s3d::mesh_pack(pack, o, dir); });
+  if (!meshed) return 1;
+  const s3d::MeshResult& r = *meshed;
   folder.finish();  // an earlier mesh's pack.face (a window) or failed PLCs go
   std::printf("%zu nodes, %zu tetrahedra; merge radius %g mm (%zu nodes merged); smallest tetrahedron %.3g mm3\n",
               r.nodes, r.tetrahedra, r.merge_radius_mm, r.merged_nodes, r.min_tet_volume_mm3);
@@ -518,7 +554,7 @@ struct DiagenesisArgs {
   std::string pack, out;
   s3d::DiagenesisOptions options;
   std::optional<double> quartz_cement, porosity, voxel;
-  bool quiet = false;
+  bool quiet = false, progress = false;
 };
 
 int cmd_diagenesis(DiagenesisArgs& args) {
@@ -535,7 +571,7 @@ int cmd_diagenesis(DiagenesisArgs& args) {
     std::fprintf(stderr, "diagenesis: %llu x %llu x %llu voxels of %g mm, about %.2g GB\n",
                  (unsigned long long)plan.dims[0], (unsigned long long)plan.dims[1], (unsigned long long)plan.dims[2],
                  plan.voxel_mm, plan.memory_gb);
-  if (!args.quiet && ::isatty(STDERR_FILENO))
+  if (args.progress || (!args.quiet && ::isatty(STDERR_FILENO)))
     o.progress = [](const std::string& stage) { std::fprintf(stderr, "diagenesis: %s\n", stage.c_str()); };
   const s3d::DiagenesisResult r = s3d::run_diagenesis(pack, o);
   s3d::write_diagenesis(pack, o, r, dir);
@@ -761,6 +797,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "exact", "steiner"}));
   mesh->add_option("--tetgen", tetgen_switches,
                    "TetGen switches added to the defaults pq1.414YAQ, e.g. a0.0001 (volume bound)");
+  bool mesh_progress = false;
+  mesh->add_flag("--progress", mesh_progress, "a line per attempt and stage on stderr, also when it is not a terminal");
 
   DiagenesisArgs dia;
   CLI::App* diag = app.add_subcommand(
@@ -779,6 +817,8 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(s3d::cli::positive());
   diag->add_flag("--quiet", dia.quiet, "no summary");
+  diag->add_flag("--progress", dia.progress,
+                 "a line per stage and bisection step on stderr, also when it is not a terminal");
   diag->add_flag("--force", dia.options.force,
                  "go on with a pack that fills only part of its box (stopped by max_grains or an interrupt): the "
                  "empty part above the deposit then counts as pore space");
@@ -855,7 +895,7 @@ int main(int argc, char** argv) {
     if (*render) return cmd_render(render_pack_path, render_out, render_view, render_size);
     if (*mesh)
       return cmd_mesh(mesh_pack_path, mesh_out, merge_radius, tetgen_switches, mesh_window, tetgen_time_limit,
-                      mesh_surfaces);
+                      mesh_surfaces, mesh_progress);
     if (*diag) return cmd_diagenesis(dia);
     if (*props) return cmd_properties(prop);
   } catch (const s3d::InputError& e) {

@@ -431,9 +431,18 @@ DiagenesisResult run_diagenesis(const Pack& pack, const DiagenesisOptions& o) {
         // Pore after clay falls monotonically with the cement: bisect for the least cement that
         // reaches the target.
         std::uint64_t lo = 0, hi = fill.reachable;
-        while (lo < hi) {
+        const int steps = static_cast<int>(std::ceil(std::log2(static_cast<double>(hi) + 1.0)));
+        for (int step = 1; lo < hi; ++step) {
           const std::uint64_t mid = lo + (hi - lo) / 2;
-          if (pore_after(r.labels, fill, static_cast<std::uint32_t>(mid), nb, clay_voxels) <= target) hi = mid;
+          const std::uint64_t pore = pore_after(r.labels, fill, static_cast<std::uint32_t>(mid), nb, clay_voxels);
+          if (o.progress) {
+            std::ostringstream what;
+            what.precision(4);
+            what << "bisection step " << step << " of about " << steps << ": " << mid << " cement voxels give porosity "
+                 << static_cast<double>(pore) / static_cast<double>(n) << " (target " << *o.target_porosity << ")";
+            stage(what.str());
+          }
+          if (pore <= target) hi = mid;
           else lo = mid + 1;
         }
         cement = lo;

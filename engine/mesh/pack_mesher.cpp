@@ -209,6 +209,12 @@ std::string tetgen_said(std::FILE* log) {
 // TetGen's quality refinement can run on for hours around a tiny feature; after time_limit_s
 // (> 0) the child is killed and that is an error like the others. The child also dies with its
 // parent (Linux), so an interrupted `mesh` leaves no TetGen behind.
+// TetGen stopped at its time limit: an attempt that failed like the others, but one the other
+// merge radii would repeat (the quality refinement works on the same features).
+struct TetgenTimeout : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 std::string said(std::FILE* log) {
   const std::string s = tetgen_said(log);
   return s.empty() ? s : " (TetGen: " + s + ")";
@@ -281,7 +287,7 @@ TetMesh tetrahedralize_isolated(const std::string& switches, tetgenio& in, doubl
         ::close(fds[0]);
         char limit[32];
         std::snprintf(limit, sizeof limit, "%g", time_limit_s);
-        throw std::runtime_error(std::string("mesh: TetGen did not finish within ") + limit +
+        throw TetgenTimeout(std::string("mesh: TetGen did not finish within ") + limit +
                                  " s and was stopped (--tetgen-time-limit)" + said(log.f));
       }
     }
@@ -664,6 +670,7 @@ MeshResult mesh_with_radius(const Pack& pack, double radius, const std::string& 
       } catch (const std::exception&) {
       }
     }
+    if (dynamic_cast<const TetgenTimeout*>(&e)) throw TetgenTimeout(what);
     throw std::runtime_error(what);
   }
 
@@ -954,9 +961,28 @@ MeshResult mesh_or_plc(const Pack& whole, const MeshOptions& options, const Mesh
   }
   std::string failures;
   MeshOutput this_output = output;
+  // Each attempt's stages are said with its number among those that may come (the radii with
+  // exact surfaces, then the radii with Steiner points on them).
+  const std::size_t attempts = (options.surfaces != MeshOptions::Surfaces::steiner ? radii.size() : 0) +
+                               (options.surfaces != MeshOptions::Surfaces::exact ? radii.size() : 0);
+  std::size_t attempt_number = 0;
+  bool timed_out = false;
   auto attempt = [&](double r, const std::string& with) -> std::optional<MeshResult> {
+    ++attempt_number;
+    MeshOptions numbered = options;
+    if (options.progress) {
+      const std::string prefix = "attempt " + std::to_string(attempt_number) + " of at most " + std::to_string(attempts) +
+                                 " (merge radius " + format_mm(r) + " mm, -" + with + "): ";
+      numbered.progress = [&options, prefix](const std::string& what) { options.progress(prefix + what); };
+    }
     try {
-      return mesh_with_radius(pack, r, with, this_output, options, window);
+      return mesh_with_radius(pack, r, with, this_output, numbered, window);
+    } catch (const TetgenTimeout& e) {
+      timed_out = true;
+      this_output.earlier_failures.push_back("radius " + format_mm(r) + " mm, -" + with + ": " + e.what());
+      failures += "\n  " + this_output.earlier_failures.back();
+      if (options.progress) options.progress("merge radius " + format_mm(r) + " mm, -" + with + " failed (" + e.what() + ")");
+      return std::nullopt;
     } catch (const std::runtime_error& e) {
       this_output.earlier_failures.push_back("radius " + format_mm(r) + " mm, -" + with + ": " + e.what());
       failures += "\n  " + this_output.earlier_failures.back();
@@ -965,18 +991,32 @@ MeshResult mesh_or_plc(const Pack& whole, const MeshOptions& options, const Mesh
     }
   };
   using Surfaces = MeshOptions::Surfaces;
+  // Fail fast: once TetGen's quality refinement has run out of time, the other radii would
+  // only spend the time limit again on the same features.
   if (options.surfaces != Surfaces::steiner)
-    for (const double r : radii)
-      if (std::optional<MeshResult> m = attempt(r, switches)) return *m;
-  // Exact surfaces failed at every radius (or were not asked for): TetGen may put Steiner points
-  // on them (said in the result and mesh.json), at the first radius.
+    for (std::size_t k = 0; k < radii.size(); ++k) {
+      if (std::optional<MeshResult> m = attempt(radii[k], switches)) return *m;
+      if (timed_out && k + 1 < radii.size()) {
+        attempt_number += radii.size() - k - 1;
+        if (options.progress)
+          options.progress("TetGen's quality refinement ran out of time: the other merge radii are skipped");
+        break;
+      }
+    }
+  // Exact surfaces failed (or were not asked for): TetGen may put Steiner points on them (said
+  // in the result and mesh.json). Without quality refinement that is quick, so every radius is
+  // tried: another radius cleans the contacts up differently.
   if (options.surfaces != Surfaces::exact) {
     if (options.progress && options.surfaces == Surfaces::automatic)
       options.progress("retrying without -Y: TetGen may add Steiner points on the surfaces");
-    if (std::optional<MeshResult> m = attempt(radii.front(), fallback)) return *m;
+    for (const double r : radii)
+      if (std::optional<MeshResult> m = attempt(r, fallback)) return *m;
   }
   throw std::runtime_error(std::string("mesh: no ") + (radius > 0.0 ? "" : "default ") +
-                           "merge radius gave a valid mesh, with or without -Y:" + failures);
+                           "merge radius gave a valid mesh, with or without -Y:" + failures +
+                           "\nWhat may help: mesh a part of the pack with --window x0,x1,y0,y1,z0,z1; "
+                           "--surfaces steiner (no quality refinement, the quickest); another --merge-radius; "
+                           "a longer --tetgen-time-limit when TetGen ran out of time");
 }
 
 }  // namespace

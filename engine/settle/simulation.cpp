@@ -125,6 +125,7 @@ class Run final : public SettlingClient {
   // whole history), the stream going on at the next index with this scene's first layer.
   void deposit_on(const Pack& base) {
     take_grains_of(base);
+    stats_.elapsed_s = 0.0;  // this run's time, not the foundation's added in (a resume adds its own)
     above_in_a_row_ = 0;
     layer_ = scene_.first_own_layer;
     if (surface_) surface_->set_level(layer_level());
@@ -283,7 +284,11 @@ class Run final : public SettlingClient {
     const auto now = Clock::now();
     if (now - last_progress_ <= std::chrono::duration<double>(options_.progress_interval_s)) return;
     last_progress_ = now;
-    options_.progress({store_.size(), processed_, store_.top() - origin_.y, elapsed()});
+    options_.progress(progress_now());
+  }
+  Progress progress_now() const {
+    return {store_.size(), processed_, store_.top() - origin_.y, elapsed(), layer_,
+            static_cast<std::uint32_t>(scene_.layers.size())};
   }
 
  private:
@@ -389,8 +394,11 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
   if (run.interrupted() || (options.stop && options.stop->load() && run.stats().stop_reason.empty()))
     run.stats().stop_reason = "interrupted";
   const double elapsed = run.elapsed();
-  if (options.progress)
-    options.progress({run.store().size(), run.processed(), run.store().top() - run.origin().y, elapsed});
+  if (options.progress) {
+    Progress last = run.progress_now();
+    last.elapsed_s = elapsed;
+    options.progress(last);
+  }
   return run.finish(scheduler.resettled(), elapsed);
 }
 

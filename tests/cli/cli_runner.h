@@ -59,4 +59,17 @@ inline CommandResult run_settle3d(const std::string& args, const std::filesystem
   return r;
 }
 
+// Runs `settle3d <args>` inside the scratch folder on a pseudo-terminal (script(1) from
+// util-linux): what a user at a terminal sees, stdout and stderr together, in `out`.
+inline CommandResult run_settle3d_on_terminal(const std::string& args, const std::filesystem::path& scratch) {
+  const auto out = scratch / "tty.out";
+  const std::string inner = "cd '" + scratch.string() + "' && " + std::string(SETTLE3D_BINARY) + " " + args;
+  const std::string cmd = "script -qec \"" + inner + "\" /dev/null > '" + out.string() + "' 2>&1 < /dev/null";
+  const int status = std::system(cmd.c_str());
+  CommandResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_text(out);
+  return r;
+}
+
 }  // namespace s3d::test

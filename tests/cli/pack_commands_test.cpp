@@ -320,6 +320,26 @@ TEST_F(PackCommands, MeshKeepsTetgensOutputOffTheTerminal) {
   EXPECT_NE(read_text(dir() / "mesh_verbose/mesh.json").find("\"failed_attempts\": []"), std::string::npos);
 }
 
+// Long commands say what they do when asked, also off a terminal: mesh each attempt's stages
+// with its number, diagenesis each stage and each step of the bisection for a porosity target.
+TEST_F(PackCommands, ProgressLinesWhenAsked) {
+  const CommandResult m = settle3d("mesh out/pack.s3d -o mesh_progress --progress");
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_NE(m.err.find("mesh: attempt 1 of at most 8 (merge radius "), std::string::npos) << m.err;
+  EXPECT_NE(m.err.find("): TetGen -pq1.414YAQ"), std::string::npos) << m.err;
+  const CommandResult quiet = settle3d("mesh out/pack.s3d -o mesh_quiet");
+  ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
+  EXPECT_EQ(quiet.err, "");
+
+  const CommandResult d =
+      settle3d("diagenesis out/pack.s3d -o dia_progress --voxel 0.02 --porosity 0.3 --clay-coat 0.02 --force --progress --quiet");
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  EXPECT_NE(d.err.find("diagenesis: voxelising the grains"), std::string::npos) << d.err;
+  EXPECT_NE(d.err.find("diagenesis: bisection step 1 of about "), std::string::npos) << d.err;
+  EXPECT_NE(d.err.find("(target 0.3)"), std::string::npos) << d.err;
+  EXPECT_NE(d.err.find("diagenesis: measuring porosity"), std::string::npos) << d.err;
+}
+
 TEST_F(PackCommands, PolyExportIsThePlcTetgenMeshed) {
   // Without --raw: the cleaned PLC with the box and a region per grain and the pore, as TetGen
   // meshed it; --raw: the grains as they are, with a warning.

@@ -209,7 +209,21 @@ TEST(Diagenesis, SameImageWithAnyThreadCount) {
   std::vector<std::string> stages;
   o.progress = [&](const std::string& s) { stages.push_back(s); };
   EXPECT_EQ(run_diagenesis(test_pack(), o).labels, one);
-  // Each step the options ask for reports its stage, in order.
+  // Each step the options ask for reports its stage, in order; the bisection for the cement that
+  // reaches the porosity with the clay coat reports each of its steps, numbered from 1.
+  std::size_t steps = 0;
+  std::vector<std::string> named;
+  for (const std::string& s : stages) {
+    if (s.rfind("bisection step ", 0) == 0) {
+      ++steps;
+      EXPECT_EQ(s.rfind("bisection step " + std::to_string(steps) + " of about ", 0), 0u) << s;
+      EXPECT_NE(s.find("(target 0.2)"), std::string::npos) << s;
+    } else {
+      named.push_back(s);
+    }
+  }
+  EXPECT_GT(steps, 3u);
+  stages = named;
   ASSERT_EQ(stages.size(), 5u);
   EXPECT_NE(stages[0].find("compacting"), std::string::npos);
   EXPECT_NE(stages[1].find("cement"), std::string::npos);

@@ -260,6 +260,23 @@ fractions = [{ min = 0.15, max = 0.25, mass_percent = 100.0 }]
   EXPECT_EQ(pack_hash(run_scene(scene, second)), pack_hash(a));
 }
 
+// The deposit's time is its own: a base pack that took (say) a day adds nothing to it.
+TEST(DepositOn, ItsTimeIsItsOwn) {
+  Pack base = run(first_layer_alone(kT));
+  base.stats.elapsed_s = 86400.0;
+  const std::string upper = R"([box]
+size = [3.0, 1.6, 3.0]
+[run]
+seed = 11
+[[grain]]
+type = "feldspar"
+fractions = [{ min = 0.15, max = 0.25, mass_percent = 100.0 }]
+)";
+  const Pack a = run(upper, 1, &base);
+  EXPECT_GT(a.stats.elapsed_s, 0.0);
+  EXPECT_LT(a.stats.elapsed_s, 3600.0);
+}
+
 TEST(DepositOn, AnotherBoxIsRefusedNamingThePack) {
   const Pack base = run(first_layer_alone(kT));
   RunOptions o;

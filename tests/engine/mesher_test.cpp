@@ -641,6 +641,32 @@ TEST(Mesher, TetGenPastItsTimeLimitIsStopped) {
   }
 }
 
+// Fail fast: once TetGen's quality refinement has run out of time at one merge radius, the
+// other default radii are not tried (each spent the whole limit again: 4 x the limit).
+TEST(Mesher, ATimedOutRefinementEndsTheExactAttempts) {
+  const Pack pack = run_scene(load_scene(std::string(SETTLE3D_SCENES) + "/quartz_medium_t.toml"));
+  MeshOptions o;
+  o.tetgen_time_limit_s = 0.001;
+  o.surfaces = MeshOptions::Surfaces::exact;
+  std::vector<std::string> lines;
+  o.progress = [&](const std::string& line) { lines.push_back(line); };
+  try {
+    mesh_pack(pack, o, temp_dir("time_limit_fast"));
+    FAIL() << "finished within 1 ms";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    std::size_t timeouts = 0;
+    for (std::size_t at = what.find("did not finish"); at != std::string::npos; at = what.find("did not finish", at + 1))
+      ++timeouts;
+    EXPECT_EQ(timeouts, 1u) << what;
+    EXPECT_NE(what.find("--window"), std::string::npos) << what;           // what may help
+    EXPECT_NE(what.find("--surfaces steiner"), std::string::npos) << what;
+  }
+  bool skipped = false;
+  for (const std::string& l : lines) skipped = skipped || l.find("the other merge radii are skipped") != std::string::npos;
+  EXPECT_TRUE(skipped);
+}
+
 TEST(Mesher, WindowOutsideTheBoxIsRefused) {
   const Pack pack = two_icosahedra(0.0);
   MeshOptions o;

@@ -44,7 +44,7 @@ sed 's/^ElementDataFile = .*/ElementDataFile = image.raw/' "$work/scratch/image.
 status=0
 for target in scene pack shape_file metaimage; do
   log="$work/fuzz_$target.log"
-  if ! (cd "$work/findings" && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  if ! (cd "$work/findings" && TMPDIR="$work/scratch" ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
         "$build/tests/fuzz/fuzz_$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
         -malloc_limit_mb=1024 -artifact_prefix="$work/findings/${target}-" -print_final_stats=1 \
         "$work/corpus/$target" "$work/seeds/$target" > "$log" 2>&1); then

@@ -300,6 +300,13 @@ def test_diagenesis_is_the_command_lines(default_pack, tmp_path):
     assert np.count_nonzero(r["labels"] == 4) == figures["voxels"]["quartz_cement"]
     with pytest.raises(settle3d.SceneError, match="give one"):
         default_pack.diagenesis(quartz_cement=0.1, porosity=0.1)
+    # Errors name the keyword arguments, not the command line's flags.
+    with pytest.raises(settle3d.SceneError) as e:
+        default_pack.diagenesis(voxel_mm=5.0)
+    assert str(e.value).startswith("voxel_mm=5 mm is larger than the pack's smallest grain"), str(e.value)
+    with pytest.raises(settle3d.SceneError) as e:
+        default_pack.diagenesis(quartz_cement=0.1, porosity=0.1)
+    assert "quartz_cement and porosity: give one" in str(e.value) and "--" not in str(e.value), str(e.value)
 
 
 def test_run_on_a_pack_is_the_command_lines(tmp_path):
@@ -346,6 +353,12 @@ def test_properties_of_a_pack_are_the_command_lines(default_pack, tmp_path):
     expected["input"]["source"] = got["input"]["source"]  # the file's name vs the scene's
     assert _without_timings(got) == _without_timings(expected)
     assert got["permeability_darcy"]["x"] > 0
+    # Errors name the keyword arguments, not the command line's flags.
+    for kwargs, start in [({"voxel": 5.0}, "voxel=5 mm is larger"), ({"voxel": 0.05, "tolerance": 2.0}, "tolerance: must be"),
+                          ({"voxel": 0.05, "compute": []}, "compute: give at least one")]:
+        with pytest.raises(settle3d.SceneError) as e:
+            settle3d.properties(default_pack, **kwargs)
+        assert str(e.value).startswith(start) and "--" not in str(e.value), str(e.value)
 
 
 def test_properties_of_a_numpy_array(tmp_path):

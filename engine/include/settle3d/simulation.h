@@ -18,6 +18,7 @@ struct Progress {
   std::uint64_t generated = 0;
   double fill_height = 0.0;  // highest settled point above the floor, mm
   double elapsed_s = 0.0;
+  std::uint32_t layer = 0, layers = 1;  // the layer being deposited (from 0) of the scene's
 };
 
 // Which form of the contact kernels a run uses (docs/performance.md): the batched kernels over
