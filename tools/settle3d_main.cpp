@@ -98,9 +98,37 @@ struct RunArgs {
   std::string kernels = "batched";
   bool ray_bound = false;
   bool overwrite = false;
+  std::string outputs = "auto";  // the viewer files (ViewerFiles)
 };
 
+// The viewer files `run` writes beside pack.s3d and report.json (always written): `--outputs`
+// names them, or "auto": the paper's ASCII OBJ and VRML up to kAutoViewerGrains grains, none
+// above (10^5 grains made 0.9 GB of them; `settle3d export` writes any of them later).
+constexpr std::size_t kAutoViewerGrains = 20000;
+struct ViewerFiles {
+  bool automatic = false, obj = false, wrl = false, vtp = false;
+};
+
+ViewerFiles parse_outputs(const std::string& list) {
+  ViewerFiles v;
+  if (list == "auto") {
+    v.automatic = true;
+    return v;
+  }
+  if (list == "none") return v;
+  for (const std::string& item : s3d::cli::split_list(list)) {
+    if (item == "obj") v.obj = true;
+    else if (item == "wrl") v.wrl = true;
+    else if (item == "vtp") v.vtp = true;
+    else
+      throw s3d::InputError("--outputs: '" + item + "' is not a viewer file (give obj, wrl, vtp as a list, none, or auto; "
+                            "pack.s3d and report.json are always written)");
+  }
+  return v;
+}
+
 int cmd_run(const RunArgs& args) {
+  ViewerFiles viewer = parse_outputs(args.outputs);
   const s3d::Scene scene = s3d::load_scene(args.scene);
   if (args.out_dir.empty() && args.resume_dir.empty())
     throw s3d::InputError("run: give the output folder with -o OUTDIR (or --resume OUTDIR)");
@@ -230,10 +258,17 @@ int cmd_run(const RunArgs& args) {
   // viewer files are written while the pack is analysed (each write ends in an fsync, time the
   // others can use). get() passes on a failure.
   s3d::write_pack_file(pack, out / "pack.s3d");
+  if (viewer.automatic) viewer.obj = viewer.wrl = pack.grains.size() <= kAutoViewerGrains;
   auto viewers = std::async(std::launch::async, [&] {
     try {
-      s3d::write_viewer_files(pack, out / "pack.obj", out / "pack.wrl", &g_skip_viewers);
-      return true;
+      if (viewer.obj && viewer.wrl) {
+        s3d::write_viewer_files(pack, out / "pack.obj", out / "pack.wrl", &g_skip_viewers);
+      } else {
+        if (viewer.obj && !g_skip_viewers.load()) s3d::write_obj(pack, out / "pack.obj");
+        if (viewer.wrl && !g_skip_viewers.load()) s3d::write_vrml(pack, out / "pack.wrl");
+      }
+      if (viewer.vtp && !g_skip_viewers.load()) s3d::write_vtp(pack, out / "pack.vtp");
+      return !g_skip_viewers.load();
     } catch (const s3d::Cancelled&) {
       return false;
     }
@@ -248,9 +283,19 @@ int cmd_run(const RunArgs& args) {
   const std::vector<fs::path> removed = folder.finish(true);
   if (!args.quiet) {
     std::cout << s3d::summary(pack, analysis);
-    std::cout << "pack:   " << (out / "pack.s3d").string()
-              << (viewer_files ? " (also pack.obj, pack.wrl; a TetGen PLC: settle3d export --format poly)\n"
-                               : " (viewer files skipped: settle3d export --format obj / wrl writes them)\n");
+    std::string also;
+    for (const auto& [on, name] : {std::pair{viewer.obj, "pack.obj"}, {viewer.wrl, "pack.wrl"}, {viewer.vtp, "pack.vtp"}})
+      if (on) also += std::string(also.empty() ? "" : ", ") + name;
+    std::cout << "pack:   " << (out / "pack.s3d").string();
+    if (!viewer_files)
+      std::cout << " (viewer files skipped: settle3d export --format obj / wrl / vtp writes them)\n";
+    else if (!also.empty())
+      std::cout << " (also " << also << "; a TetGen PLC: settle3d export --format poly)\n";
+    else if (viewer.automatic)
+      std::cout << " (no viewer files for " << pack.grains.size() << " grains, more than " << kAutoViewerGrains
+                << ": --outputs obj,wrl,vtp or settle3d export writes them)\n";
+    else
+      std::cout << " (no viewer files: --outputs none)\n";
     std::cout << "report: " << (out / "report.json").string() << "\n";
     if (!removed.empty())
       std::cout << "removed " << count_files(removed.size()) << " of the earlier run (--overwrite)\n";
@@ -707,6 +752,10 @@ int main(int argc, char** argv) {
   run->add_option("--threads", run_args.threads, "worker threads (default: all cores)")
       ->check(CLI::Range(1, 1024));
   run->add_flag("--quiet", run_args.quiet, "no progress line and no summary");
+  run->add_option("--outputs", run_args.outputs,
+                  "viewer files beside pack.s3d and report.json: a list of obj, wrl, vtp (binary VTK, for ParaView), "
+                  "none, or auto (obj,wrl up to 20000 grains, none above)")
+      ->capture_default_str();
   run->add_flag("--overwrite", run_args.overwrite,
                 "replace an earlier run's pack in the output folder, and remove what settle3d made from it "
                 "(analysis/, meshes); files settle3d did not write are never touched");

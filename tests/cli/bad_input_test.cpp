@@ -332,5 +332,39 @@ fractions = [{ min = 0.04, max = 0.05, mass_percent = 100.0 }]
   EXPECT_NE(read_text(dir / "ok" / "report.json").find("\"warnings\": []"), std::string::npos);
 }
 
+// `run --outputs` picks the viewer files beside pack.s3d and report.json (always written): the
+// ones named and no others, an earlier run's other viewer files removed; a bad name is refused
+// before anything is settled.
+TEST(RunOutputs, TheViewerFilesNamedAndNoOthers) {
+  ScratchDir dir("outputs");
+  const auto scene = dir / "scene.toml";
+  write_text(scene, replace(kGood, "max_grains = 100000", "max_grains = 30"));
+  const auto run = [&](const std::string& extra) {
+    return run_settle3d("run '" + scene.string() + "' -o '" + (dir / "out").string() + "' --overwrite " + extra, dir.path());
+  };
+  const auto exists = [&](const char* name) { return std::filesystem::exists(dir / "out" / name); };
+  CommandResult r = run("");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(exists("pack.obj") && exists("pack.wrl") && !exists("pack.vtp"));  // auto, 30 grains
+  r = run("--outputs vtp");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(exists("pack.s3d") && exists("report.json") && exists("pack.vtp"));
+  EXPECT_FALSE(exists("pack.obj") || exists("pack.wrl"));
+  EXPECT_NE(r.out.find("(also pack.vtp;"), std::string::npos) << r.out;
+  EXPECT_EQ(read_text(dir / "out" / "pack.vtp").rfind("<?xml", 0), 0u);
+  r = run("--outputs obj,wrl,vtp");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(exists("pack.obj") && exists("pack.wrl") && exists("pack.vtp"));
+  r = run("--outputs none");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(exists("pack.s3d") && exists("report.json"));
+  EXPECT_FALSE(exists("pack.obj") || exists("pack.wrl") || exists("pack.vtp"));
+  std::filesystem::remove_all(dir / "out");
+  r = run("--outputs obj,ply");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--outputs: 'ply' is not a viewer file"), std::string::npos) << r.err;
+  EXPECT_FALSE(exists("pack.s3d"));
+}
+
 }  // namespace
 }  // namespace s3d::test
