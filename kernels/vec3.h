@@ -36,7 +36,6 @@ inline Vec3 normalized(Vec3 a) {
 // the signed double area of the projected pair; kernels only compare its sign and magnitude.
 constexpr double cross_xz(Vec3 a, Vec3 b) { return a.x * b.z - a.z * b.x; }
 constexpr double dot_xz(Vec3 a, Vec3 b) { return a.x * b.x + a.z * b.z; }
-inline double norm_xz(Vec3 a) { return std::sqrt(a.x * a.x + a.z * a.z); }
 // Distance from the z axis, for the rotation kernels (plain sqrt: std::hypot's overflow guard is
 // slow and never needed at grain scales).
 inline double radius_xy(Vec3 a) { return std::sqrt(a.x * a.x + a.y * a.y); }

@@ -52,13 +52,4 @@ inline AngularArc arc_of(const double* phi, int n, double error = 0.0) {
 
 inline AngularArc point_arc(double phi, double error = 0.0) { return {phi - error, 2.0 * error, false}; }
 
-// Smallest theta >= 0 for which the moving arc, turned by theta (positive sense), meets the fixed
-// arc; 0 when they overlap now or either is full.
-inline double arc_gap(const AngularArc& moving, const AngularArc& fixed) {
-  if (moving.full || fixed.full) return 0.0;
-  if (forward_angle(fixed.lo, moving.lo) <= fixed.span || forward_angle(moving.lo, fixed.lo) <= moving.span)
-    return 0.0;
-  return forward_angle(moving.lo + moving.span, fixed.lo);
-}
-
 }  // namespace s3d

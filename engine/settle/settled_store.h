@@ -103,7 +103,6 @@ class SettledStore {
   }
   Vec3 vertex(std::uint32_t grain, std::uint32_t local) const { return view(grain).vertex(local); }
   Vec3 normal(std::uint32_t grain, std::uint32_t local_triangle) const { return view(grain).normal(local_triangle); }
-  double normal_y(std::uint32_t grain, std::uint32_t local_triangle) const { return view(grain).ny[local_triangle]; }
   // Raw vertex arrays of one grain (x, y, z), for exports and the ray index.
   std::span<const double> xs(std::uint32_t grain) const { return slice(grain, 0); }
   std::span<const double> ys(std::uint32_t grain) const { return slice(grain, 1); }

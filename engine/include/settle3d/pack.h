@@ -101,12 +101,6 @@ struct Pack {
     for (const PackGrain& g : grains) n += shapes[g.shape].triangles.size();
     return n;
   }
-  // Largest vertex count of a shape (for scratch buffers).
-  std::uint32_t max_vertex_count() const {
-    std::uint32_t n = 0;
-    for (const PackShape& s : shapes) n = std::max(n, s.vertex_count);
-    return n;
-  }
 };
 
 }  // namespace s3d
