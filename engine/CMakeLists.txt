@@ -42,7 +42,7 @@ settle3d_library(settle
   SOURCES settle/contact_finder.cpp settle/falling_grain.cpp settle/finite_volume_grid.cpp
           settle/pack_conversion.cpp settle/pack_dependencies.cpp settle/pathway.cpp settle/ray_index.cpp settle/rotation_sweep.cpp
           settle/settled_store.cpp settle/simulation.cpp settle/speculative_scheduler.cpp
-          settle/support_polygon.cpp settle/vertical_drop.cpp settle/deposit_surface.cpp
+          settle/support_polygon.cpp settle/vertical_drop.cpp settle/deposit_surface.cpp settle/kernel_variant.cpp
   DEPENDS settle3d_grains settle3d_pack settle3d_core Eigen3::Eigen
   PRIVATE_DEPENDS TBB::tbb embree Threads::Threads)
 settle3d_library(analysis

@@ -17,7 +17,7 @@
 #include "falling_grain.h"
 #include "grid_view.h"
 #include "kernels/simd_isa.h"
-#include "settle3d/simulation.h"
+#include "settle3d/kernel_variant.h"
 #include "settled_store.h"
 #include "visit_stamps.h"
 

@@ -1,9 +1,9 @@
-// What a KernelVariant (settle3d/simulation.h) means for the stages that run kernels: batched or
+// What a KernelVariant (settle3d/kernel_variant.h) means for the stages that run kernels: batched or
 // scalar, and for the batched ones the instruction set of their vectorised loops.
 #pragma once
 
 #include "kernels/simd_isa.h"
-#include "settle3d/simulation.h"
+#include "settle3d/kernel_variant.h"
 
 namespace s3d {
 

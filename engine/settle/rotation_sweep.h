@@ -47,7 +47,7 @@
 #include "falling_grain.h"
 #include "grid_view.h"
 #include "lane_block.h"
-#include "settle3d/simulation.h"
+#include "settle3d/kernel_variant.h"
 #include "settled_store.h"
 
 namespace s3d {

@@ -316,32 +316,6 @@ class Run final : public SettlingClient {
   double elapsed_before_ = 0.0;
 };
 
-}  // namespace
-
-const char* kernel_variant_name(KernelVariant v) {
-  switch (v) {
-    case KernelVariant::batched: return "batched";
-    case KernelVariant::batched_sse2: return "batched-sse2";
-    case KernelVariant::batched_avx2: return "batched-avx2";
-    case KernelVariant::batched_avx512: return "batched-avx512";
-    case KernelVariant::reference: return "reference";
-  }
-  return "?";
-}
-
-std::optional<KernelVariant> kernel_variant_named(const std::string& name) {
-  for (const KernelVariant v : {KernelVariant::batched, KernelVariant::batched_sse2, KernelVariant::batched_avx2,
-                                KernelVariant::batched_avx512, KernelVariant::reference})
-    if (name == kernel_variant_name(v)) return v;
-  return std::nullopt;
-}
-
-bool kernel_variant_supported(KernelVariant v) {
-  return !is_batched(v) || kern::cpu_has(isa_of(v));
-}
-
-namespace {
-
 // Grains of the layers below the scene's own (the pack it is deposited on).
 std::uint64_t foundation_grains(const Scene& scene, const Pack& pack) {
   std::uint64_t n = 0;

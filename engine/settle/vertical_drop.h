@@ -27,7 +27,7 @@
 #include "kernels/vertical_point_triangle.h"
 #include "grid_view.h"
 #include "ray_index.h"
-#include "settle3d/simulation.h"
+#include "settle3d/kernel_variant.h"
 #include "settled_store.h"
 #include "visit_stamps.h"
 

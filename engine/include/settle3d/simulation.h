@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "settle3d/kernel_variant.h"
 #include "settle3d/pack.h"
 #include "settle3d/scene.h"
 
@@ -20,19 +21,6 @@ struct Progress {
   double elapsed_s = 0.0;
   std::uint32_t layer = 0, layers = 1;  // the layer being deposited (from 0) of the scene's
 };
-
-// Which form of the contact kernels a run uses (docs/performance.md): the batched kernels over
-// fixed-width blocks of feature pairs, vectorised for the widest instruction set the CPU has
-// (the default, fastest) or for a chosen one, or the scalar reference kernels one pair at a time.
-// Every variant gives the same pack, byte for byte; they differ only in speed.
-enum class KernelVariant { batched, batched_sse2, batched_avx2, batched_avx512, reference };
-
-// The variant's name on the command line ("batched", "batched-sse2", "batched-avx2",
-// "batched-avx512", "reference"), and whether this CPU can run it.
-const char* kernel_variant_name(KernelVariant v);
-bool kernel_variant_supported(KernelVariant v);
-// The variant of that name, or nothing for a name no variant has.
-std::optional<KernelVariant> kernel_variant_named(const std::string& name);
 
 // At most `threads` worker threads (0: all cores) for every parallel stage of the engine
 // (settling, analysis, exports) while it lives: `settle3d run --threads N` holds one for the whole
