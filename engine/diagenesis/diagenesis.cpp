@@ -32,15 +32,9 @@ std::string text(double v) {
   return s.str();
 }
 
-double smallest_sieve(const Pack& pack) {
-  double d = std::numeric_limits<double>::infinity();
-  for (const PackGrain& g : pack.grains) d = std::min(d, g.sieve_diameter);
-  return d;
-}
-
 // 1/20 of the smallest sieve diameter, rounded down to 1, 2 or 5 x 10^k mm (0.2 mm -> 0.01 mm).
 double default_voxel_mm(const Pack& pack) {
-  const double raw = smallest_sieve(pack) / 20.0;
+  const double raw = pack.smallest_sieve() / 20.0;
   const double decade = std::pow(10.0, std::floor(std::log10(raw)));
   for (double m : {5.0, 2.0, 1.0})
     if (m * decade <= raw * (1.0 + 1e-12)) return m * decade;

@@ -364,12 +364,6 @@ std::string format_mm(double mm) {
   return text;
 }
 
-double smallest_sieve(const Pack& pack) {
-  double d = std::numeric_limits<double>::infinity();
-  for (const PackGrain& g : pack.grains) d = std::min(d, g.sieve_diameter);
-  return d;
-}
-
 // Volume of tetrahedron a, b, c, d, (b - a) x (c - a) . (d - a) / 6, positive for TetGen's
 // output order (and VTK's). Evaluated with TetGen's exact orientation predicate (set up by the
 // run), whose sign is right even for the flattest sliver (where the plain formula in doubles can
@@ -939,7 +933,7 @@ MeshResult mesh_or_plc(const Pack& whole, const MeshOptions& options, const Mesh
   }
   const Pack& pack = options.window ? windowed : whole;
   const WindowCut* window = options.window ? &cut : nullptr;
-  const double sieve = smallest_sieve(pack);
+  const double sieve = pack.smallest_sieve();
   const double radius = options.merge_radius_mm;
   if (!std::isfinite(radius))
     throw InputError("mesh: merge radius must be a finite number of mm (<= 0: default), got " +

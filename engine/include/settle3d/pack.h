@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -94,6 +95,12 @@ struct Pack {
       next += shapes.at(g.shape).vertex_count;
     }
     return next;
+  }
+  // The smallest sieve diameter of its grains, mm (infinity for a pack without grains).
+  double smallest_sieve() const {
+    double d = std::numeric_limits<double>::infinity();
+    for (const PackGrain& g : grains) d = std::min(d, g.sieve_diameter);
+    return d;
   }
   // Total triangles over all grains.
   std::uint64_t triangle_count() const {
