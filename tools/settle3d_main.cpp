@@ -6,7 +6,6 @@
 #include <atomic>
 #include <csignal>
 #include <algorithm>
-#include <memory>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -116,7 +115,7 @@ ViewerFiles parse_outputs(const std::string& list) {
     return v;
   }
   if (list == "none") return v;
-  for (const std::string& item : s3d::cli::split_list(list)) {
+  for (const std::string& item : split_list(list)) {
     if (item == "obj") v.obj = true;
     else if (item == "wrl") v.wrl = true;
     else if (item == "vtp") v.vtp = true;
@@ -229,15 +228,14 @@ int cmd_run(const RunArgs& args) {
       bool set = false;
       double fill = 0.0, elapsed = 0.0;
     };
-    auto start = std::make_shared<Start>();
     const double box_height = scene.box_size[1];
-    options.progress = [start, box_height](const s3d::Progress& p) {
-      if (!start->set) *start = {true, p.fill_height, p.elapsed_s};
+    options.progress = [start = Start{}, box_height](const s3d::Progress& p) mutable {
+      if (!start.set) start = {true, p.fill_height, p.elapsed_s};
       const double fill = std::clamp(p.fill_height, 0.0, box_height);
       char layer[48] = "";
       if (p.layers > 1) std::snprintf(layer, sizeof layer, "layer %u of %u | ", p.layer + 1, p.layers);
       char eta[48] = "";
-      const double risen = fill - std::min(start->fill, box_height), spent = p.elapsed_s - start->elapsed;
+      const double risen = fill - std::min(start.fill, box_height), spent = p.elapsed_s - start.elapsed;
       if (risen > 0.05 * box_height && spent > 0.0)
         std::snprintf(eta, sizeof eta, " | about %.0f s left", (box_height - fill) * spent / risen);
       std::fprintf(stderr, "\r  %s%llu grains settled (%llu dropped) | %.0f grains/s | box %.0f %% filled (%.3g of %.3g mm)%s   ",

@@ -953,7 +953,6 @@ MeshResult mesh_or_plc(const Pack& whole, const MeshOptions& options, const Mesh
   } else {
     for (const double factor : kDefaultRadiusFactors) radii.push_back(factor * kDefaultRadiusFraction * sieve);
   }
-  std::string failures;
   MeshOutput this_output = output;
   // Each attempt's stages are said with its number among those that may come (the radii with
   // exact surfaces, then the radii with Steiner points on them).
@@ -971,15 +970,9 @@ MeshResult mesh_or_plc(const Pack& whole, const MeshOptions& options, const Mesh
     }
     try {
       return mesh_with_radius(pack, r, with, this_output, numbered, window);
-    } catch (const TetgenTimeout& e) {
-      timed_out = true;
-      this_output.earlier_failures.push_back("radius " + format_mm(r) + " mm, -" + with + ": " + e.what());
-      failures += "\n  " + this_output.earlier_failures.back();
-      if (options.progress) options.progress("merge radius " + format_mm(r) + " mm, -" + with + " failed (" + e.what() + ")");
-      return std::nullopt;
     } catch (const std::runtime_error& e) {
+      timed_out = timed_out || dynamic_cast<const TetgenTimeout*>(&e) != nullptr;
       this_output.earlier_failures.push_back("radius " + format_mm(r) + " mm, -" + with + ": " + e.what());
-      failures += "\n  " + this_output.earlier_failures.back();
       if (options.progress) options.progress("merge radius " + format_mm(r) + " mm, -" + with + " failed (" + e.what() + ")");
       return std::nullopt;
     }
@@ -1006,6 +999,8 @@ MeshResult mesh_or_plc(const Pack& whole, const MeshOptions& options, const Mesh
     for (const double r : radii)
       if (std::optional<MeshResult> m = attempt(r, fallback)) return *m;
   }
+  std::string failures;
+  for (const std::string& f : this_output.earlier_failures) failures += "\n  " + f;
   throw std::runtime_error(std::string("mesh: no ") + (radius > 0.0 ? "" : "default ") +
                            "merge radius gave a valid mesh, with or without -Y:" + failures +
                            "\nWhat may help: mesh a part of the pack with --window x0,x1,y0,y1,z0,z1; "
