@@ -3,7 +3,7 @@
 - `expand_sweep(config)`: the runs a sweep file lists (scene x seeds x overrides), each with a
   job path that names scene, overrides and seed;
 - `write_scene(run, path)`: the scene file of one run, the overrides applied (keys as in the
-  README's scene table, so settle3d's located errors name the same keys);
+  the scene table of docs/scenes.md, so settle3d's located errors name the same keys);
 - `memory_mb(run)`: a memory estimate for the job's scheduler, from the grain count the scene's
   box and mass spectrum imply and the refinement's vertex count (docs/sweeps.md);
 - `gather(job_dirs, csv_path, md_path)`: one CSV row per run, and a markdown table of means and

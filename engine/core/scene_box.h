@@ -1,4 +1,4 @@
-// The box a scene settles in: origin + [0, size] (README "Scene files"). The one place that turns
+// The box a scene settles in: origin + [0, size] (docs/scenes.md). The one place that turns
 // the scene's numbers into a box, for the pathway's boundaries, the run loop and the analyses.
 #pragma once
 

@@ -1,5 +1,5 @@
 // Scene files: TOML in, a validated Scene out. Every problem is reported before any work starts,
-// as "FILE:LINE: key: what is wrong" (README.md, "Scene files", lists the keys).
+// as "FILE:LINE: key: what is wrong" (docs/scenes.md lists the keys).
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -208,7 +208,7 @@ void read_boundaries(const SceneReader& r, const toml::table& root, Scene& scene
   }
 }
 
-// grain.shape and the keys of its family (README.md, "Grain shapes"). A key that belongs to
+// grain.shape and the keys of its family (docs/grains.md, "Shapes"). A key that belongs to
 // another family is refused rather than ignored, so a typo in the family is noticed.
 void read_shape(const SceneReader& r, const toml::table& g, const std::string& prefix, GrainKind& kind) {
   ShapeSpec& shape = kind.shape;

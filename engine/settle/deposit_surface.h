@@ -1,4 +1,4 @@
-// The deposit's surface over the floor, which ends every layer below the last (README.md,
+// The deposit's surface over the floor, which ends every layer below the last (docs/scenes.md,
 // "Layers"; docs/pathway.md, "Where a layer ends").
 //
 // A grid of cells over the box's x-z extent keeps, per cell, the highest point of a settled grain

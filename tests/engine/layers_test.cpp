@@ -1,4 +1,4 @@
-// Layered scenes and deposits onto saved packs (README.md, "Layers"): a layer is the scene it
+// Layered scenes and deposits onto saved packs (docs/scenes.md, "Layers"): a layer is the scene it
 // would be alone, filled to its top; the next layer's grains all come after it; `--on` and
 // resume give the same pack every time, whatever the thread count.
 #include <gtest/gtest.h>
@@ -324,7 +324,7 @@ TEST(PackFileVersion, VersionTwoFilesStillRead) {
 }
 
 
-// Where a layer ends (README.md, "Layers"): layer 1's grains lie within one of its largest
+// Where a layer ends (docs/scenes.md, "Layers"): layer 1's grains lie within one of its largest
 // grains D of its top (each reaches below top + D, and 99 % of the centres lie below it), for coarse and fine grains, with stop sides and periodic ones, and layer 2
 // lies on it. Before the surface rule, one grain dropping into a hole reset the count of
 // "full_after in a row above the top" and 0.2-0.63 mm grains filled a 3 mm box nearly to its

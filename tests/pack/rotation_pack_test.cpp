@@ -51,7 +51,7 @@ INSTANTIATE_TEST_SUITE_P(
         PackCase{"trs_floor_stop", "quartz_fine_medium_trs.toml", SidesMode::stop, FloorMode::stop, true}),
     [](const ::testing::TestParamInfo<PackCase>& p) { return std::string(p.param.name); });
 
-// The README's layered scene (coarse, medium, fine; periodic sides): checked like any rotation
+// The layered scene of docs/scenes.md ("Layers") (coarse, medium, fine; periodic sides): checked like any rotation
 // pack, and each layer below the last ends at its top: every grain of it reaches below its top
 // plus its largest grain (before the surface rule, layer 3 began 0.4 mm above layer 2's top).
 TEST(LayeredPack, FiningUpwardIsStableAndItsLayersEndAtTheirTops) {

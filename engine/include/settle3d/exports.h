@@ -36,7 +36,7 @@ void write_viewer_files(const Pack& pack, const std::filesystem::path& obj, cons
 // TetGen takes is write_tetgen_plc's (settle3d/mesh.h): contacts cleaned up, box added.
 void write_poly(const Pack& pack, const std::filesystem::path& path);
 
-// report.json: the analysis figures and what happened during the run (README "Report").
+// report.json: the analysis figures and what happened during the run (docs/cli.md, "Report").
 void write_report(const Pack& pack, const PackAnalysis& analysis, const std::filesystem::path& path);
 std::string report_json(const Pack& pack, const PackAnalysis& analysis);
 

@@ -1,5 +1,5 @@
 // A scene: what the user asks settle3d to build (paper section 6, "model data"). Loaded from a
-// TOML file; the reference of every key is in README.md ("Scene files"). Keys may be added in
+// TOML file; the reference of every key is in docs/scenes.md. Keys may be added in
 // later versions but are never renamed.
 #pragma once
 
@@ -67,7 +67,7 @@ struct GrainKind {
   int source_line = 0;
 };
 
-// A bed deposited in order (README.md, "Layers"). A scene without [[layer]] tables is one layer
+// A bed deposited in order (docs/scenes.md, "Layers"). A scene without [[layer]] tables is one layer
 // that holds every grain kind and fills the box.
 struct Layer {
   double top_mm = 0.0;  // above the floor; full when full_after grains in a row settle above it
