@@ -26,7 +26,7 @@ function(settle3d_library name)
 endfunction()
 
 settle3d_library(core
-  SOURCES core/atomic_file.cpp core/output_folder.cpp core/scene_layers.cpp core/topology.cpp
+  SOURCES core/atomic_file.cpp core/output_folder.cpp core/scene_layers.cpp core/topology.cpp core/vtk_xml.cpp core/tetgen_poly.cpp
   DEPENDS Eigen3::Eigen)
 settle3d_library(grains
   SOURCES grains/din4022.cpp grains/grain_library.cpp grains/grain_stream.cpp grains/icosphere.cpp
@@ -72,6 +72,7 @@ settle3d_library(properties
 settle3d_library(mesh
   SOURCES mesh/complex_checks.cpp mesh/contact_cleanup.cpp mesh/contact_edits.cpp mesh/mesh_quality.cpp
           mesh/pack_mesher.cpp mesh/surface_complex.cpp mesh/window_clip.cpp
+          mesh/mesh_plc.cpp mesh/tetgen_run.cpp mesh/region_check.cpp mesh/window_mesh.cpp mesh/mesh_files.cpp
   DEPENDS settle3d_pack settle3d_core
   PRIVATE_DEPENDS tetgen::tetgen TBB::tbb)
 

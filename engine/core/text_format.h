@@ -4,6 +4,7 @@
 
 #include <array>
 #include <charconv>
+#include <cstdio>
 #include <string>
 #include <string_view>
 
@@ -61,6 +62,13 @@ inline void append_joined(std::string& out, std::string_view a, std::string_view
   p += a.copy(p, a.size());
   p += b.copy(p, b.size());
   c.copy(p, c.size());
+}
+
+// Three significant digits ("0.00401", "1.5e-05"), for sizes and tolerances in messages.
+inline std::string three_digits(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", v);
+  return text;
 }
 
 }  // namespace s3d

@@ -1,59 +1,30 @@
+#include <array>
+
 #include "atomic_file.h"
 #include "settle3d/exports.h"
-#include "text_format.h"
+#include "tetgen_poly.h"
 
 namespace s3d {
 
 void write_poly(const Pack& pack, const std::filesystem::path& path) {
-  const std::size_t n = pack.grains.size();
-  const unsigned long long nodes = pack.vertices.size() / 3;
-  std::string out = "# settle3d pack as a TetGen piecewise linear complex (units mm, y up)\n";
-  out += "# Part 1 - node list: <count> <dimension> <attributes> <boundary markers>\n";
-  append_number(out, nodes);
-  out += " 3 0 0\n";
-  unsigned long long id = 1;
-  for (std::size_t g = 0; g < n; ++g) {
-    for (std::uint32_t i = 0; i < pack.vertex_count(g); ++i, ++id) {
-      const auto v = pack.vertex(g, i);
-      append_number(out, id);
-      for (int k = 0; k < 3; ++k) {
-        out += ' ';
-        append_number(out, v[k]);
-      }
-      out += '\n';
-    }
+  PolyComplex plc;
+  plc.points = pack.vertices;
+  plc.facet_nodes.reserve(3 * pack.triangle_count());
+  plc.facet_start.reserve(pack.triangle_count() + 1);
+  plc.facet_marker.reserve(pack.triangle_count());
+  for (std::size_t g = 0; g < pack.grains.size(); ++g) {
+    const std::uint64_t base = pack.grains[g].first_vertex;
+    for (const auto& t : pack.triangles_of(g))
+      plc.add_facet(std::array<std::uint64_t, 3>{base + t[0], base + t[1], base + t[2]}, static_cast<int>(g + 1));
+    const auto& c = pack.grains[g].cg;
+    plc.regions.insert(plc.regions.end(), {c[0], c[1], c[2], static_cast<double>(g + 1)});
   }
-  out += "# Part 2 - facet list: <count> <boundary markers>; each facet: 1 polygon, 0 holes, marker = grain id + 1\n";
-  append_number(out, static_cast<unsigned long long>(pack.triangle_count()));
-  out += " 1\n";
-  for (std::size_t g = 0; g < n; ++g) {
-    const unsigned long long base = 1 + pack.grains[g].first_vertex;
-    for (const auto& t : pack.triangles_of(g)) {
-      out += "1 0 ";
-      append_number(out, static_cast<unsigned long long>(g + 1));
-      out += "\n3";
-      for (int k = 0; k < 3; ++k) {
-        out += ' ';
-        append_number(out, base + t[k]);
-      }
-      out += '\n';
-    }
-  }
-  out += "# Part 3 - hole list\n0\n";
-  out += "# Part 4 - region list: <id> <x> <y> <z> <attribute = grain id + 1> <max volume>\n";
-  append_number(out, static_cast<unsigned long long>(n));
-  out += '\n';
-  for (std::size_t g = 0; g < n; ++g) {
-    append_number(out, static_cast<unsigned long long>(g + 1));
-    for (int k = 0; k < 3; ++k) {
-      out += ' ';
-      append_number(out, pack.grains[g].cg[k]);
-    }
-    out += ' ';
-    append_number(out, static_cast<unsigned long long>(g + 1));
-    out += " -1\n";
-  }
-  write_file_atomically(path, out);
+  const PolyComments comments{
+      "# settle3d pack as a TetGen piecewise linear complex (units mm, y up)\n",
+      "# Part 1 - node list: <count> <dimension> <attributes> <boundary markers>\n",
+      "# Part 2 - facet list: <count> <boundary markers>; each facet: 1 polygon, 0 holes, marker = grain id + 1\n",
+      "# Part 3 - hole list\n", "# Part 4 - region list: <id> <x> <y> <z> <attribute = grain id + 1> <max volume>\n"};
+  write_file_atomically(path, tetgen_poly_text(plc, comments));
 }
 
 }  // namespace s3d

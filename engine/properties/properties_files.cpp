@@ -4,12 +4,14 @@
 #include <cstring>
 #include <set>
 #include <sstream>
+#include <string_view>
 
 #include "atomic_file.h"
 #include "json_writer.h"
 #include "png_writer.h"
 #include "settle3d/properties.h"
 #include "settle3d/version.h"
+#include "vtk_xml.h"
 
 namespace s3d {
 namespace {
@@ -24,50 +26,35 @@ void per_axis(JsonWriter& j, const char* key, const std::map<int, double>& value
   j.end_object();
 }
 
-// VTK XML ImageData, cell data, raw appended binary (UInt64 headers), little-endian: ParaView and
+// VTK XML ImageData, cell data, written by the one VTK XML writer (core/vtk_xml.h): ParaView and
 // VTK's vtkXMLImageDataReader open it.
 std::string vti(const PropertiesResult& r, int axis) {
-  struct Array {
-    std::string name, type;
-    int components;
-    const void* data;
-    std::size_t bytes;
-  };
   const std::uint64_t n = r.dims[0] * r.dims[1] * r.dims[2];
-  std::vector<Array> arrays;
-  arrays.push_back({"label", "UInt16", 1, r.labels.data(), n * 2});
-  if (r.velocity.count(axis)) arrays.push_back({"velocity", "Float32", 3, r.velocity.at(axis).data(), n * 12});
-  if (r.pressure.count(axis)) arrays.push_back({"pressure", "Float32", 1, r.pressure.at(axis).data(), n * 4});
-  if (r.potential.count(axis)) arrays.push_back({"potential", "Float32", 1, r.potential.at(axis).data(), n * 4});
+  VtkSection cells{"CellData", " Scalars=\"label\"", {}};
+  const auto add = [&](const char* name, const char* type, int components, const void* data, std::uint64_t bytes) {
+    const int value_bytes = std::string_view(type) == "UInt16" ? 2 : 4;
+    cells.arrays.push_back({name, type, components, value_bytes, bytes / value_bytes, [data, bytes](std::string& out) {
+                              out.append(static_cast<const char*>(data), bytes);  // little-endian hosts
+                            }});
+  };
+  add("label", "UInt16", 1, r.labels.data(), n * 2);
+  if (r.velocity.count(axis)) add("velocity", "Float32", 3, r.velocity.at(axis).data(), n * 12);
+  if (r.pressure.count(axis)) add("pressure", "Float32", 1, r.pressure.at(axis).data(), n * 4);
+  if (r.potential.count(axis)) add("potential", "Float32", 1, r.potential.at(axis).data(), n * 4);
   if (axis < 0) {  // the elastic fields, load case xx
-    arrays.push_back({"displacement", "Float32", 3, r.displacement.data(), n * 12});
-    arrays.push_back({"stress", "Float32", 6, r.stress.data(), n * 24});
+    add("displacement", "Float32", 3, r.displacement.data(), n * 12);
+    add("stress", "Float32", 6, r.stress.data(), n * 24);
   }
-  std::ostringstream head;
-  head.precision(17);
-  const double h = r.voxel_mm;
-  head << "<?xml version=\"1.0\"?>\n"
-       << "<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-       << "  <ImageData WholeExtent=\"0 " << r.dims[0] << " 0 " << r.dims[1] << " 0 " << r.dims[2]
-       << "\" Origin=\"0 0 0\" Spacing=\"" << h << " " << h << " " << h << "\">\n"
-       << "    <Piece Extent=\"0 " << r.dims[0] << " 0 " << r.dims[1] << " 0 " << r.dims[2] << "\">\n"
-       << "      <CellData Scalars=\"label\">\n";
-  std::uint64_t offset = 0;
-  for (const Array& a : arrays) {
-    head << "        <DataArray type=\"" << a.type << "\" Name=\"" << a.name << "\" NumberOfComponents=\""
-         << a.components << "\" format=\"appended\" offset=\"" << offset << "\"/>\n";
-    offset += 8 + a.bytes;
-  }
-  head << "      </CellData>\n    </Piece>\n  </ImageData>\n  <AppendedData encoding=\"raw\">\n   _";
-  std::string out = head.str();
-  out.reserve(out.size() + offset + 64);
-  for (const Array& a : arrays) {
-    const std::uint64_t size = a.bytes;
-    out.append(reinterpret_cast<const char*>(&size), 8);  // little-endian hosts (x86-64, aarch64)
-    out.append(static_cast<const char*>(a.data), a.bytes);
-  }
-  out += "\n  </AppendedData>\n</VTKFile>\n";
-  return out;
+  std::ostringstream extent, spacing;
+  spacing.precision(17);
+  extent << "0 " << r.dims[0] << " 0 " << r.dims[1] << " 0 " << r.dims[2];
+  spacing << r.voxel_mm << " " << r.voxel_mm << " " << r.voxel_mm;
+  VtkDataset d;
+  d.type = "ImageData";
+  d.attributes = " WholeExtent=\"" + extent.str() + "\" Origin=\"0 0 0\" Spacing=\"" + spacing.str() + "\"";
+  d.piece_attributes = " Extent=\"" + extent.str() + "\"";
+  d.sections.push_back(std::move(cells));
+  return vtk_xml_appended(d);
 }
 
 // The velocity magnitude on the mid section normal to the flow axis's first lateral axis, in a

@@ -369,6 +369,24 @@ def consumer_tetgen(args):
                     regions.add(int(float(parts[-1])))
         check(int(header[0]) > 0, f"tetgen: {header[0]} tetrahedra")
         check(regions == set(range(0, n + 1)), f"tetgen: {len(regions)} regions = pore + {n} grains")
+    # mesh.json's steiner_points are the nodes TetGen added to the PLC it was given (pack.poly,
+    # kept beside the mesh), also for a window, whose mesh the cut then changes: the program
+    # meshing that pack.poly with mesh.json's switches adds as many.
+    for name, extra in (("whole", []), ("window", ["--window", "0.8,2.2,0.6,2.0,0.8,2.2"])):
+        d = os.path.join(args.work, "steiner_" + name)
+        run([args.settle3d, "mesh", pack, "-o", d, *extra])
+        with open(os.path.join(d, "mesh.json")) as f:
+            mj = json.load(f)
+        r = subprocess.run([tetgen, "-" + mj["tetgen_switches"], os.path.join(d, "pack.poly")],
+                           capture_output=True, text=True, timeout=1800)
+        plc_nodes, added = None, None
+        with open(os.path.join(d, "pack.poly")) as f:
+            plc_nodes = int(next(l for l in f if l.strip() and not l.startswith("#")).split()[0])
+        if r.returncode == 0:
+            with open(os.path.join(d, "pack.1.node")) as f:
+                added = int(next(l for l in f if l.strip() and not l.startswith("#")).split()[0]) - plc_nodes
+        check(added == mj["steiner_points"],
+              f"{name} mesh: steiner_points {mj['steiner_points']} = nodes tetgen adds to pack.poly ({added})")
     return 0
 
 

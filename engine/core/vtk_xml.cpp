@@ -1,0 +1,58 @@
+#include "vtk_xml.h"
+
+#include <bit>
+#include <stdexcept>
+
+#include "text_format.h"
+
+namespace s3d {
+
+void append_le(std::string& out, std::uint64_t bits, int bytes) {
+  for (int k = 0; k < bytes; ++k) out += static_cast<char>((bits >> (8 * k)) & 0xFF);
+}
+
+void append_value(std::string& out, double v) { append_le(out, std::bit_cast<std::uint64_t>(v), 8); }
+
+std::string vtk_xml_appended(const VtkDataset& d) {
+  std::string out = "<?xml version=\"1.0\"?>\n";
+  if (!d.comment.empty()) out += "<!-- " + d.comment + " -->\n";
+  out += "<VTKFile type=\"" + d.type +
+         "\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <" + d.type + d.attributes +
+         ">\n    <Piece" + d.piece_attributes + ">\n";
+  std::uint64_t offset = 0;
+  for (const VtkSection& s : d.sections) {
+    out += "      <" + s.tag + s.attributes + ">\n";
+    for (const VtkArray& a : s.arrays) {
+      out += "        <DataArray type=\"" + a.type + "\" Name=\"" + a.name + "\"";
+      if (a.components > 0) {
+        out += " NumberOfComponents=\"";
+        append_number(out, static_cast<unsigned long long>(a.components));
+        out += "\"";
+      }
+      out += " format=\"appended\" offset=\"";
+      append_number(out, static_cast<unsigned long long>(offset));
+      out += "\"/>\n";
+      offset += a.block_bytes();
+    }
+    out += "      </" + s.tag + ">\n";
+  }
+  out += "    </Piece>\n  </" + d.type + ">\n  <AppendedData encoding=\"raw\">\n   _";
+
+  out.reserve(out.size() + offset + 40);
+  for (const VtkSection& s : d.sections)
+    for (const VtkArray& a : s.arrays) {
+      const std::uint64_t bytes = a.values * static_cast<std::uint64_t>(a.value_bytes);
+      append_le(out, bytes, 8);
+      const std::size_t before = out.size();
+      a.write(out);
+      // A writer that appends the wrong number of bytes shifts every later offset: VTK would read
+      // garbage without a word. Caught here instead.
+      if (out.size() - before != bytes)
+        throw std::logic_error("vtk_xml_appended: array " + a.name + " wrote " + std::to_string(out.size() - before) +
+                               " bytes, its header says " + std::to_string(bytes));
+    }
+  out += "\n  </AppendedData>\n</VTKFile>\n";
+  return out;
+}
+
+}  // namespace s3d
