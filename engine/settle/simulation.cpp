@@ -323,6 +323,20 @@ std::uint64_t foundation_grains(const Scene& scene, const Pack& pack) {
   return n;
 }
 
+// A run resumes the interrupted pack of the same scene, with its seed (and its grain cap unless
+// another is given): what the command line and the Python module both rely on.
+void check_resumable(const Scene& scene, const Pack& previous, const RunOptions& options) {
+  const std::string& file = options.on_name;
+  if (previous.scene.text != scene.text)
+    throw InputError(file + ": was made from another scene than " + scene.source.string() +
+                     " (a run resumes with the scene file it started from)");
+  if (previous.stats.stop_reason != "interrupted")
+    throw InputError(file + ": that run is complete (stopped: " + previous.stats.stop_reason + "); nothing to resume");
+  if (options.seed && *options.seed != previous.scene.seed)
+    throw InputError("run: --seed " + std::to_string(*options.seed) + " differs from the seed of " + file + " (" +
+                     std::to_string(previous.scene.seed) + ")");
+}
+
 }  // namespace
 
 struct ThreadLimit::Control {
@@ -340,10 +354,15 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
   const auto start = Clock::now();
   if (options.on && options.resume)
     throw InputError("run: a resumed run already lies on its foundation; deposit on another pack in a new run");
+  if (options.resume) check_resumable(input, *options.resume, options);
   Scene scene = input;
   scene.layers = layers_of(scene);
   if (options.seed) scene.seed = *options.seed;
   if (options.max_grains) scene.max_grains = *options.max_grains;
+  if (options.resume) {
+    scene.seed = options.resume->scene.seed;
+    if (!options.max_grains) scene.max_grains = options.resume->scene.max_grains;
+  }
   if (options.on) {
     if (options.on->stats.stop_reason == "interrupted")
       throw InputError(options.on_name + ": that run was interrupted; finish it with --resume before depositing on it");

@@ -62,8 +62,10 @@ struct RunOptions {
   // Set (e.g. by a signal handler) to stop after the grains in flight; the pack so far is
   // returned, with stop_reason "interrupted".
   const std::atomic<bool>* stop = nullptr;
-  // Continue an interrupted run: its grains, counters and place in the grain stream. The scene
-  // must be the one it was made from; the result is the pack an uninterrupted run gives.
+  // Continue an interrupted run: its grains, counters and place in the grain stream; the result
+  // is the pack an uninterrupted run gives. InputError (naming on_name) unless the pack is
+  // interrupted, made from this scene's text and, when a seed is given, with that seed; the run
+  // takes its seed, and its max_grains unless one is given.
   const Pack* resume = nullptr;
   // Deposit the scene onto this finished pack (`settle3d run --on PACK`): its grains stay as they
   // lie, the scene's layers go on top (stack_scenes checks the box; InputError naming on_name).
