@@ -145,6 +145,8 @@ inline RotationHit rotation_point_triangle(Vec3 p, Vec3 n0, Vec3 n1, Vec3 n2, do
 // edge (e.g. the sum of the two adjacent faces' outward normals): it orients the contact normal
 // for the shadow rule. At a true first contact between convex edges the normal across both edges
 // lies in the fixed edge's normal cone, so its sign is the one with a positive dot product with bn.
+// One closed form (the corrected A.63-A.65 quadratic with its planar, parallel and tangent cases)
+// kept in one piece, so that the batched twin (rotation_batch.h) reads against it case by case.
 inline RotationHit rotation_edge_edge(Vec3 m0, Vec3 m1, Vec3 n0, Vec3 n1, Vec3 bn, double sense,
                                       double max_angle) {
   RotationHit best;

@@ -13,8 +13,8 @@ declarations ending in ";" at class scope that are neither functions, types,
 using-declarations nor static constants. A brace-matching scan, not a
 compiler: it is checked on this code base, not on every C++ there is.
 
-Closed-form kernels may reach 150 lines when the line before the function's
-signature holds a comment containing "closed form" (issue 27).
+Closed-form kernels may reach 150 lines when the comment block right above the
+function's signature says "closed form" and why it stays whole (issue 27).
 """
 import argparse
 import os
@@ -124,8 +124,12 @@ def scan(path, limit, member_limit):
                 last = line_of(i)
                 if kind == "func":
                     length = last - first + 1
-                    prev = raw_lines[first - 2] if first >= 2 else ""
-                    cap = KERNEL_LIMIT if "closed form" in prev.lower() else limit
+                    # The comment block right above the signature.
+                    k, above = first - 2, ""
+                    while k >= 0 and raw_lines[k].lstrip().startswith("//"):
+                        above += " " + raw_lines[k].lstrip("/ ").lower()
+                        k -= 1
+                    cap = KERNEL_LIMIT if "closed form" in above else limit
                     if length > cap:
                         findings.append((length, f"{path}:{first}", name, "lines"))
                 elif kind == "class" and members > member_limit:

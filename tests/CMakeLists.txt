@@ -17,6 +17,7 @@ settle3d_test(kernel_tests
   kernels/tet_quality_test.cpp
   kernels/fast_atan2_test.cpp
   kernels/triangle_normals_test.cpp
+  kernels/triangle_touch_test.cpp
 )
 
 # The engine's tests see the layers' internal headers (they link the libraries themselves).

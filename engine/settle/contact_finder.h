@@ -46,6 +46,8 @@ class ContactFinder {
   void prepare_moving(const FallingGrain& grain);
   void find_planes(TouchingPairs& pairs);
   void find_grain(const FallingGrain& grain, const CandidateGrain& c, TouchingPairs& pairs);
+  std::size_t gather_near(std::uint32_t moving_triangles, const Aabb& region);
+  std::size_t overlapping_near(const Aabb& sb, std::size_t near_count);
   void merge(double size, ContactSet& out);
 
   GridView& view_;

@@ -315,6 +315,77 @@ void Pathway::trace(const char* format, ...) {
   trace_lines_->emplace_back(buf);
 }
 
+void Pathway::trace_contacts(const FallingGrain& grain, const PathwayResult& result) {
+  trace("grain %llu move %u: cg %.9g %.9g %.9g, %zu contacts", (unsigned long long)grain.spec().index,
+        result.translations + result.rotations, grain.cg().x, grain.cg().y, grain.cg().z, contacts_.size());
+  for (const Contact& c : contacts_)
+    trace("  contact kind %d other %u at %.9g %.9g %.9g n %.4f %.4f %.4f moves %d", int(c.kind), c.other, c.point.x,
+          c.point.y, c.point.z, c.normal.x, c.normal.y, c.normal.z, int(c.normal_moves));
+}
+
+// The floor or a side wall settles a grain where the scene says they stop it (the paper's rule).
+bool Pathway::stopped_by_box() const {
+  bool on_floor = false, on_wall = false;
+  for (const Contact& c : contacts_) {
+    on_floor |= c.kind == ContactKind::floor;
+    on_wall |= c.kind == ContactKind::wall;
+  }
+  return (on_floor && scene_.floor == FloorMode::stop) || (on_wall && scene_.sides == SidesMode::stop);
+}
+
+// Blocked at once: the other contacts do not let the grain tip the nearest way. Tries motions that
+// lower the CG while every current contact separates (to first order): pivots whose axis is turned
+// away from the blocking contacts, and hinges through any two contacts. Of the most promising few,
+// turns the one that brings the CG down the most before its first contact (a motion that is free
+// only for a hair's breadth would just hand the grain back and forth between two contacts).
+bool Pathway::turn_the_freest(FallingGrain& grain, const std::vector<const Contact*>& supports, double size) {
+  std::vector<Motion> others;
+  Motion m;
+  for (std::size_t i = 0; i < supports.size(); ++i) {
+    if (constrained_pivot(grain, i, m)) others.push_back(m);
+    for (std::size_t j = i + 1; j < supports.size(); ++j)
+      if (hinge_motion(grain, *supports[i], *supports[j], m)) others.push_back(m);
+  }
+  std::stable_sort(others.begin(), others.end(), [](const Motion& x, const Motion& y) { return x.descent > y.descent; });
+  double best_drop = kern::kContactRelTol * size;
+  double best_angle = 0.0;
+  const Motion* best = nullptr;
+  for (std::size_t k = 0; k < others.size() && k < 8; ++k) {
+    // The CG comes down all the way to the motion's limit (max_angle is at most the bottom of
+    // its circle), so no turn brings it lower than the whole turn would: a motion that cannot
+    // beat the best drop so far is not swept. The slack is far above cg_drop's rounding, so
+    // the choice is the one sweeping every motion makes.
+    if (!(cg_drop(grain, others[k], others[k].max_angle) > best_drop - kDropBoundSlackRel * size)) {
+      if (trace_) trace("  motion %zu: its whole turn cannot beat the best drop so far (%.6g mm), not swept", k, best_drop);
+      continue;
+    }
+    // Only a turn past the angle at which the CG has come down by best_drop can win, so the
+    // sweep may stop at any contact before it (RotationSweep::sweep's `enough`). Such an early
+    // answer is only taken as a rejection when its drop is clearly short; otherwise the full
+    // sweep decides.
+    const double enough = std::min(others[k].max_angle, angle_to_drop(grain, others[k], best_drop));
+    double angle = free_angle(grain, others[k], enough);
+    if (!(angle > 0.0)) continue;
+    double drop = cg_drop(grain, others[k], angle);
+    if (angle <= enough && !(drop <= best_drop - kDropBoundSlackRel * size)) {
+      angle = free_angle(grain, others[k]);
+      if (!(angle > 0.0)) continue;
+      drop = cg_drop(grain, others[k], angle);
+    }
+    if (drop > best_drop) {
+      best_drop = drop;
+      best_angle = angle;
+      best = &others[k];
+    }
+  }
+  if (!best) return false;
+  turn_grain(grain, best->axis, best_angle);
+  if (on_move) on_move(grain);
+  return true;
+}
+
+// Fall, then pivot and hinge on the grains below until the support polygon holds the CG
+// (paper section 11), the grain slides off, jams or reaches the step cap.
 PathwayResult Pathway::run(FallingGrain& grain) {
   trace_ = trace_lines_ && trace_grain_ && *trace_grain_ == grain.spec().index;
   PathwayResult result;
@@ -343,20 +414,8 @@ PathwayResult Pathway::run(FallingGrain& grain) {
       window_start_y = grain.cg().y;
     }
     finder_->find(grain, contacts_, pairs_);
-    if (trace_) {
-      trace("grain %llu move %u: cg %.9g %.9g %.9g, %zu contacts", (unsigned long long)grain.spec().index,
-            result.translations + result.rotations, grain.cg().x, grain.cg().y, grain.cg().z, contacts_.size());
-      for (const Contact& c : contacts_)
-        trace("  contact kind %d other %u at %.9g %.9g %.9g n %.4f %.4f %.4f moves %d", int(c.kind), c.other, c.point.x,
-              c.point.y, c.point.z, c.normal.x, c.normal.y, c.normal.z, int(c.normal_moves));
-    }
-    bool on_floor = false, on_wall = false;
-    for (const Contact& c : contacts_) {
-      on_floor |= c.kind == ContactKind::floor;
-      on_wall |= c.kind == ContactKind::wall;
-    }
-    if (on_floor && scene_.floor == FloorMode::stop) return result;  // paper: the floor settles
-    if (on_wall && scene_.sides == SidesMode::stop) return result;   // paper: a wall stops it
+    if (trace_) trace_contacts(grain, result);
+    if (stopped_by_box()) return result;
 
     // The support polygon is made of all contact points, as in the paper (section 5): a grain
     // may lean on a steep or even slightly overhanging face, or on a frictionless wall. It falls
@@ -388,66 +447,13 @@ PathwayResult Pathway::run(FallingGrain& grain) {
     }
     // Tip about the nearest part of the support polygon; if that is blocked at once, try the
     // other pivots and hinges, most torque first.
-    std::vector<Motion> motions;
     Motion m;
+    bool turned = false;
     if (d.kind == SupportDecision::Kind::hinge && hinge_motion(grain, *supports[d.a], *supports[d.b], m))
-      motions.push_back(m);
+      turned = try_turn(grain, m);
     else if (pivot_motion(grain, *supports[d.a], m))
-      motions.push_back(m);
-    bool turned = !motions.empty() && try_turn(grain, motions.front());
-    if (!turned) {
-      // Blocked at once: the other contacts do not let the grain tip that way. Try motions that
-      // lower the CG while every current contact separates (to first order): pivots whose axis
-      // is turned away from the blocking contacts, and hinges through any two contacts.
-      std::vector<Motion> others;
-      for (std::size_t i = 0; i < supports.size(); ++i) {
-        if (constrained_pivot(grain, i, m)) others.push_back(m);
-        for (std::size_t j = i + 1; j < supports.size(); ++j)
-          if (hinge_motion(grain, *supports[i], *supports[j], m)) others.push_back(m);
-      }
-      // Of the most promising few, take the one that brings the CG down the most before its
-      // first contact: a motion that is free only for a hair's breadth would just hand the grain
-      // back and forth between two contacts.
-      std::stable_sort(others.begin(), others.end(),
-                       [](const Motion& x, const Motion& y) { return x.descent > y.descent; });
-      double best_drop = kern::kContactRelTol * size;
-      double best_angle = 0.0;
-      const Motion* best = nullptr;
-      for (std::size_t k = 0; k < others.size() && k < 8; ++k) {
-        // The CG comes down all the way to the motion's limit (max_angle is at most the bottom of
-        // its circle), so no turn brings it lower than the whole turn would: a motion that cannot
-        // beat the best drop so far is not swept. The slack is far above cg_drop's rounding, so
-        // the choice is the one sweeping every motion makes.
-        if (!(cg_drop(grain, others[k], others[k].max_angle) > best_drop - kDropBoundSlackRel * size)) {
-          if (trace_) trace("  motion %zu: its whole turn cannot beat the best drop so far (%.6g mm), not swept", k, best_drop);
-          continue;
-        }
-        // Only a turn past the angle at which the CG has come down by best_drop can win, so the
-        // sweep may stop at any contact before it (RotationSweep::sweep's `enough`). Such an early
-        // answer is only taken as a rejection when its drop is clearly short; otherwise the full
-        // sweep decides.
-        const double enough = std::min(others[k].max_angle, angle_to_drop(grain, others[k], best_drop));
-        double angle = free_angle(grain, others[k], enough);
-        if (!(angle > 0.0)) continue;
-        double drop = cg_drop(grain, others[k], angle);
-        if (angle <= enough && !(drop <= best_drop - kDropBoundSlackRel * size)) {
-          angle = free_angle(grain, others[k]);
-          if (!(angle > 0.0)) continue;
-          drop = cg_drop(grain, others[k], angle);
-        }
-        if (drop > best_drop) {
-          best_drop = drop;
-          best_angle = angle;
-          best = &others[k];
-        }
-      }
-      if (best) {
-        turn_grain(grain, best->axis, best_angle);
-        if (on_move) on_move(grain);
-        turned = true;
-      }
-    }
-    if (!turned) {
+      turned = try_turn(grain, m);
+    if (!turned && !turn_the_freest(grain, supports, size)) {
       result.outcome = Outcome::removed_jammed;
       return result;
     }

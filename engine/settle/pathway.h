@@ -87,6 +87,9 @@ class Pathway {
   static double angle_to_drop(const FallingGrain& grain, const Motion& m, double drop);
   static double cg_drop(const FallingGrain& grain, const Motion& m, double angle);
   bool slides_off(const std::vector<Vec3>& points, const std::vector<int>& hull, Vec3 cg) const;
+  void trace_contacts(const FallingGrain& grain, const PathwayResult& result);
+  bool stopped_by_box() const;
+  bool turn_the_freest(FallingGrain& grain, const std::vector<const Contact*>& supports, double size);
 
   const Scene& scene_;
   Boundary boundary_;
