@@ -45,20 +45,19 @@ SortingCoefficients sorting_coefficients(std::vector<std::pair<double, double>> 
   return s;
 }
 
-PackAnalysis analyze(const Pack& pack) {
-  PackAnalysis a;
+namespace {
+
+// Each grain's volume and surface inside the box (at its periodic images too), per grain in
+// parallel, each into its own slot; sums are taken in id order afterwards, so the figures are
+// the same bit for bit with any thread count.
+void measure_in_box(const Pack& pack, PackAnalysis& a) {
   const Scene& scene = pack.scene;
   const Aabb box = scene_box(scene);
-  a.bulk_volume_mm3 = scene.box_size[0] * scene.box_size[1] * scene.box_size[2];
-  a.grains_settled = pack.grains.size();
-
   const std::size_t n = pack.grains.size();
   a.grain_volume_in_box.assign(n, 0.0);
   a.grain_area_in_box.assign(n, 0.0);
   const kern::PeriodicImages images =
       kern::periodic_images(scene.box_size[0], scene.box_size[2], scene.sides == SidesMode::periodic);
-  // Per grain in parallel, each into its own slot; sums are taken in id order afterwards, so the
-  // figures are the same bit for bit with any thread count.
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const tbb::blocked_range<std::size_t>& r) {
     std::vector<Vec3> verts;
     for (std::size_t g = r.begin(); g != r.end(); ++g) {
@@ -75,37 +74,21 @@ PackAnalysis analyze(const Pack& pack) {
       a.grain_area_in_box[g] = area;
     }
   });
+}
 
-  // Mass inside the box per (kind, fraction) class and per layer.
-  std::vector<std::size_t> class_offset;
-  std::size_t classes = 0;
-  for (const GrainKind& kind : scene.grains) {
-    class_offset.push_back(classes);
-    classes += kind.fractions.size();
-  }
-  std::vector<double> class_mass(classes, 0.0);
-  const std::vector<Layer> layers = layers_of(scene);
-  std::vector<std::vector<std::pair<double, double>>> layer_size_mass(layers.size());
-  std::vector<std::pair<double, double>> size_mass;
-  a.layers.resize(layers.size());
-  double total_mass = 0.0;
-  for (std::size_t g = 0; g < n; ++g) {
-    const double v = a.grain_volume_in_box[g];
-    // A grain resting on the top face from above has zero volume inside: it is not in the box.
-    if (!(v > 0.0)) continue;
-    ++a.grains_in_box;
-    a.grain_volume_mm3 += v;
-    a.inner_surface_mm2 += a.grain_area_in_box[g];
-    const PackGrain& pg = pack.grains[g];
-    const double mass = v * scene.grains[pg.kind].density * 1e-3;
-    class_mass[class_offset[pg.kind] + pg.fraction] += mass;
-    total_mass += mass;
-    size_mass.emplace_back(pg.sieve_diameter, mass);
-    ++a.layers[pg.layer].grains_in_box;
-    layer_size_mass[pg.layer].emplace_back(pg.sieve_diameter, mass);
-  }
-  std::vector<bool> layer_seen(layers.size(), false);
-  for (std::size_t g = 0; g < n; ++g) {
+// Mass inside the box per (kind, fraction) class: class_mass[offset[kind] + fraction].
+struct ClassMasses {
+  std::vector<std::size_t> offset;
+  std::vector<double> mass;
+  double total = 0.0;
+  double of(std::size_t kind, std::size_t fraction) const { return mass[offset[kind] + fraction]; }
+};
+
+// Each layer's lowest and highest grain point and highest centre, mm above the box floor.
+void layer_extents(const Pack& pack, PackAnalysis& a) {
+  const Scene& scene = pack.scene;
+  std::vector<bool> layer_seen(a.layers.size(), false);
+  for (std::size_t g = 0; g < pack.grains.size(); ++g) {
     const PackGrain& pg = pack.grains[g];
     LayerAnalysis& la = a.layers[pg.layer];
     double lo = pg.cg[1], hi = pg.cg[1];
@@ -127,40 +110,45 @@ PackAnalysis analyze(const Pack& pack) {
     la.grains_highest_mm = std::max(la.grains_highest_mm, hi);
     la.centres_highest_mm = std::max(la.centres_highest_mm, centre);
   }
-  const bool layered = layers.size() > 1;
-  for (std::size_t l = 0; l < layers.size(); ++l) {
-    const Layer& layer = layers[l];
-    LayerAnalysis& la = a.layers[l];
-    la.bottom_mm = l == 0 ? 0.0 : layers[l - 1].top_mm;
-    la.top_mm = std::min(layer.top_mm, scene.box_size[1]);
-    double layer_mass = 0.0;
-    for (std::uint32_t k = layer.first_kind; k < layer.first_kind + layer.kind_count; ++k)
-      for (std::size_t f = 0; f < scene.grains[k].fractions.size(); ++f) layer_mass += class_mass[class_offset[k] + f];
-    for (std::uint32_t k = layer.first_kind; k < layer.first_kind + layer.kind_count; ++k) {
-      const GrainKind& kind = scene.grains[k];
-      for (std::size_t f = 0; f < kind.fractions.size(); ++f) {
-        const double m = class_mass[class_offset[k] + f];
-        la.mass_percent.push_back({kind.type, kind.fractions[f].name, kind.fractions[f].mass_percent,
-                                   layer_mass > 0.0 ? 100.0 * m / layer_mass : 0.0});
-      }
-    }
-    la.sorting = sorting_coefficients(std::move(layer_size_mass[l]));
-    if (layered) {
-      Region slab;
-      for (int i = 0; i < 3; ++i) {
-        slab.lo[i] = scene.box_origin[i];
-        slab.hi[i] = scene.box_origin[i] + scene.box_size[i];
-      }
-      slab.lo[1] = scene.box_origin[1] + la.bottom_mm;
-      slab.hi[1] = scene.box_origin[1] + la.top_mm;
-      la.porosity = porosity_in(pack, slab).porosity;
+}
+
+// A layer's slab, mass spectrum against its own target, sorting and (layered scenes) porosity.
+void layer_figures(const Pack& pack, const std::vector<Layer>& layers, std::size_t l, const ClassMasses& classes,
+                   std::vector<std::pair<double, double>>&& size_mass, LayerAnalysis& la) {
+  const Scene& scene = pack.scene;
+  const Layer& layer = layers[l];
+  la.bottom_mm = l == 0 ? 0.0 : layers[l - 1].top_mm;
+  la.top_mm = std::min(layer.top_mm, scene.box_size[1]);
+  double layer_mass = 0.0;
+  for (std::uint32_t k = layer.first_kind; k < layer.first_kind + layer.kind_count; ++k)
+    for (std::size_t f = 0; f < scene.grains[k].fractions.size(); ++f) layer_mass += classes.of(k, f);
+  for (std::uint32_t k = layer.first_kind; k < layer.first_kind + layer.kind_count; ++k) {
+    const GrainKind& kind = scene.grains[k];
+    for (std::size_t f = 0; f < kind.fractions.size(); ++f) {
+      const double m = classes.of(k, f);
+      la.mass_percent.push_back({kind.type, kind.fractions[f].name, kind.fractions[f].mass_percent,
+                                 layer_mass > 0.0 ? 100.0 * m / layer_mass : 0.0});
     }
   }
-  // The whole pack's classes: per class for one layer; merged by type and fraction for several.
+  la.sorting = sorting_coefficients(std::move(size_mass));
+  if (layers.size() > 1) {
+    Region slab;
+    for (int i = 0; i < 3; ++i) {
+      slab.lo[i] = scene.box_origin[i];
+      slab.hi[i] = scene.box_origin[i] + scene.box_size[i];
+    }
+    slab.lo[1] = scene.box_origin[1] + la.bottom_mm;
+    slab.hi[1] = scene.box_origin[1] + la.top_mm;
+    la.porosity = porosity_in(pack, slab).porosity;
+  }
+}
+
+// The whole pack's classes: per class for one layer; merged by type and fraction for several.
+void pack_mass_percent(const Scene& scene, const ClassMasses& classes, bool layered, PackAnalysis& a) {
   for (std::size_t k = 0; k < scene.grains.size(); ++k) {
     const GrainKind& kind = scene.grains[k];
     for (std::size_t f = 0; f < kind.fractions.size(); ++f) {
-      const double percent = total_mass > 0.0 ? 100.0 * class_mass[class_offset[k] + f] / total_mass : 0.0;
+      const double percent = classes.total > 0.0 ? 100.0 * classes.of(k, f) / classes.total : 0.0;
       auto same = std::find_if(a.mass_percent.begin(), a.mass_percent.end(), [&](const ClassShare& c) {
         return c.type == kind.type && c.fraction == kind.fractions[f].name;
       });
@@ -171,6 +159,49 @@ PackAnalysis analyze(const Pack& pack) {
       }
     }
   }
+}
+
+}  // namespace
+
+PackAnalysis analyze(const Pack& pack) {
+  PackAnalysis a;
+  const Scene& scene = pack.scene;
+  a.bulk_volume_mm3 = scene.box_size[0] * scene.box_size[1] * scene.box_size[2];
+  a.grains_settled = pack.grains.size();
+  measure_in_box(pack, a);
+
+  // Mass inside the box per (kind, fraction) class and per layer.
+  ClassMasses classes;
+  std::size_t class_count = 0;
+  for (const GrainKind& kind : scene.grains) {
+    classes.offset.push_back(class_count);
+    class_count += kind.fractions.size();
+  }
+  classes.mass.assign(class_count, 0.0);
+  const std::vector<Layer> layers = layers_of(scene);
+  std::vector<std::vector<std::pair<double, double>>> layer_size_mass(layers.size());
+  std::vector<std::pair<double, double>> size_mass;
+  a.layers.resize(layers.size());
+  for (std::size_t g = 0; g < pack.grains.size(); ++g) {
+    const double v = a.grain_volume_in_box[g];
+    // A grain resting on the top face from above has zero volume inside: it is not in the box.
+    if (!(v > 0.0)) continue;
+    ++a.grains_in_box;
+    a.grain_volume_mm3 += v;
+    a.inner_surface_mm2 += a.grain_area_in_box[g];
+    const PackGrain& pg = pack.grains[g];
+    const double mass = v * scene.grains[pg.kind].density * 1e-3;
+    classes.mass[classes.offset[pg.kind] + pg.fraction] += mass;
+    classes.total += mass;
+    size_mass.emplace_back(pg.sieve_diameter, mass);
+    ++a.layers[pg.layer].grains_in_box;
+    layer_size_mass[pg.layer].emplace_back(pg.sieve_diameter, mass);
+  }
+  layer_extents(pack, a);
+  for (std::size_t l = 0; l < layers.size(); ++l)
+    layer_figures(pack, layers, l, classes, std::move(layer_size_mass[l]), a.layers[l]);
+  const bool layered = layers.size() > 1;
+  pack_mass_percent(scene, classes, layered, a);
   a.bound_volume_mm3 = a.inner_surface_mm2 * a.film_thickness_mm;                 // eq. 12
   a.porosity_total = (a.bulk_volume_mm3 - a.grain_volume_mm3) / a.bulk_volume_mm3;  // eq. 10
   a.porosity_effective =

@@ -348,6 +348,70 @@ DiagenesisPlan plan_diagenesis(const Pack& pack, const DiagenesisOptions& o) {
   return plan;
 }
 
+namespace {
+
+// How many pore voxels the quartz cement fills, in fill order: the asked fraction of the bulk
+// volume, or as many as bring the porosity (with the clay coat after it) to the target.
+// InputError when the cement cannot reach or must not exceed what is asked.
+std::uint64_t cement_voxels(const std::vector<std::uint8_t>& labels, const FillOrder& fill, const VoxelNeighbours& nb,
+                            double clay_voxels, const DiagenesisOptions& o) {
+  const auto n = static_cast<std::uint64_t>(labels.size());
+  const auto stage = [&](const std::string& what) {
+    if (o.progress) o.progress(what);
+  };
+  const std::uint64_t pore0 =
+      static_cast<std::uint64_t>(std::count(labels.begin(), labels.end(), u8(DiageneticLabel::pore)));
+  if (o.quartz_cement) {
+    const auto cement = static_cast<std::uint64_t>(std::llround(*o.quartz_cement * static_cast<double>(n)));
+    if (cement > fill.reachable) {
+      std::ostringstream what;
+      what << "--quartz-cement " << *o.quartz_cement << ": the overgrowth can fill at most "
+           << static_cast<double>(fill.reachable) / static_cast<double>(n)
+           << " of the bulk volume (the pore space it reaches from the quartz surfaces)";
+      throw InputError(what.str());
+    }
+    return cement;
+  }
+  const auto target = static_cast<std::uint64_t>(std::llround(*o.target_porosity * static_cast<double>(n)));
+  const std::uint64_t pore_no_cement = clay_voxels > 0.0 ? pore_after(labels, fill, 0, nb, clay_voxels) : pore0;
+  if (pore_no_cement < target) {
+    std::ostringstream what;
+    what << "--porosity " << *o.target_porosity << ": the porosity is "
+         << static_cast<double>(pore_no_cement) / static_cast<double>(n) << " already without cement";
+    throw InputError(what.str());
+  }
+  const std::uint64_t pore_all = pore_after(labels, fill, fill.reachable, nb, clay_voxels);
+  if (pore_all > target) {
+    std::ostringstream what;
+    what << "--porosity " << *o.target_porosity << ": quartz cement alone reaches at least "
+         << static_cast<double>(pore_all) / static_cast<double>(n)
+         << " (the rest of the pore space is out of its reach behind other grains)";
+    throw InputError(what.str());
+  }
+  if (!(clay_voxels > 0.0)) return pore0 - target;
+  stage("solving for the cement that reaches the porosity with the clay coat");
+  // Pore after clay falls monotonically with the cement: bisect for the least cement that
+  // reaches the target.
+  std::uint64_t lo = 0, hi = fill.reachable;
+  const int steps = static_cast<int>(std::ceil(std::log2(static_cast<double>(hi) + 1.0)));
+  for (int step = 1; lo < hi; ++step) {
+    const std::uint64_t mid = lo + (hi - lo) / 2;
+    const std::uint64_t pore = pore_after(labels, fill, static_cast<std::uint32_t>(mid), nb, clay_voxels);
+    if (o.progress) {
+      std::ostringstream what;
+      what.precision(4);
+      what << "bisection step " << step << " of about " << steps << ": " << mid << " cement voxels give porosity "
+           << static_cast<double>(pore) / static_cast<double>(n) << " (target " << *o.target_porosity << ")";
+      stage(what.str());
+    }
+    if (pore <= target) hi = mid;
+    else lo = mid + 1;
+  }
+  return lo;
+}
+
+}  // namespace
+
 DiagenesisResult run_diagenesis(const Pack& pack, const DiagenesisOptions& o) {
   const DiagenesisPlan plan = plan_diagenesis(pack, o);
   auto stage = [&](const std::string& what) {
@@ -392,58 +456,7 @@ DiagenesisResult run_diagenesis(const Pack& pack, const DiagenesisOptions& o) {
       throw InputError("quartz cement: the pack has no quartz grain to grow on");
     stage("growing the quartz cement front (distance map and fill order)");
     const FillOrder fill = quartz_fill_order(r.labels, nb);
-    const std::uint64_t pore0 = count_label(DiageneticLabel::pore);
-    std::uint64_t cement = 0;
-    if (o.quartz_cement) {
-      cement = static_cast<std::uint64_t>(std::llround(*o.quartz_cement * static_cast<double>(n)));
-      if (cement > fill.reachable) {
-        std::ostringstream what;
-        what << "--quartz-cement " << *o.quartz_cement << ": the overgrowth can fill at most "
-             << static_cast<double>(fill.reachable) / static_cast<double>(n)
-             << " of the bulk volume (the pore space it reaches from the quartz surfaces)";
-        throw InputError(what.str());
-      }
-    } else {
-      const auto target = static_cast<std::uint64_t>(std::llround(*o.target_porosity * static_cast<double>(n)));
-      const std::uint64_t pore_no_cement = clay_voxels > 0.0 ? pore_after(r.labels, fill, 0, nb, clay_voxels) : pore0;
-      if (pore_no_cement < target) {
-        std::ostringstream what;
-        what << "--porosity " << *o.target_porosity << ": the porosity is "
-             << static_cast<double>(pore_no_cement) / static_cast<double>(n) << " already without cement";
-        throw InputError(what.str());
-      }
-      const std::uint64_t pore_all = pore_after(r.labels, fill, fill.reachable, nb, clay_voxels);
-      if (pore_all > target) {
-        std::ostringstream what;
-        what << "--porosity " << *o.target_porosity << ": quartz cement alone reaches at least "
-             << static_cast<double>(pore_all) / static_cast<double>(n)
-             << " (the rest of the pore space is out of its reach behind other grains)";
-        throw InputError(what.str());
-      }
-      if (clay_voxels > 0.0) {
-        stage("solving for the cement that reaches the porosity with the clay coat");
-        // Pore after clay falls monotonically with the cement: bisect for the least cement that
-        // reaches the target.
-        std::uint64_t lo = 0, hi = fill.reachable;
-        const int steps = static_cast<int>(std::ceil(std::log2(static_cast<double>(hi) + 1.0)));
-        for (int step = 1; lo < hi; ++step) {
-          const std::uint64_t mid = lo + (hi - lo) / 2;
-          const std::uint64_t pore = pore_after(r.labels, fill, static_cast<std::uint32_t>(mid), nb, clay_voxels);
-          if (o.progress) {
-            std::ostringstream what;
-            what.precision(4);
-            what << "bisection step " << step << " of about " << steps << ": " << mid << " cement voxels give porosity "
-                 << static_cast<double>(pore) / static_cast<double>(n) << " (target " << *o.target_porosity << ")";
-            stage(what.str());
-          }
-          if (pore <= target) hi = mid;
-          else lo = mid + 1;
-        }
-        cement = lo;
-      } else {
-        cement = pore0 - target;
-      }
-    }
+    const std::uint64_t cement = cement_voxels(r.labels, fill, nb, clay_voxels, o);
     for (std::uint64_t v = 0; v < n; ++v)
       if (r.labels[v] == u8(DiageneticLabel::pore) && fill.rank[v] < cement) r.labels[v] = u8(DiageneticLabel::quartz_cement);
     r.cement_thickness_mm = std::sqrt(fill.level_at(static_cast<std::uint32_t>(cement))) * r.voxel_mm;

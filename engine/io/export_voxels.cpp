@@ -246,15 +246,13 @@ struct Images {
   std::uint64_t solid_count = 0;
 };
 
-Images voxelise(const Pack& pack, const VoxelOptions& options, const Grid& grid) {
+// Grains and the periodic images of them that can reach the grid.
+std::vector<Instance> grid_instances(const Pack& pack, const Grid& grid) {
   const Scene& scene = pack.scene;
-  const std::uint64_t nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2];
   const auto& xs = grid.centre[0];
   const auto& ys = grid.centre[1];
   const auto& zs = grid.centre[2];
   const double half = 0.5 * grid.voxel;
-
-  // Grains and the images that can reach the grid.
   std::vector<Instance> instances;
   const kern::PeriodicImages images =
       kern::periodic_images(scene.box_size[0], scene.box_size[2], scene.sides == SidesMode::periodic);
@@ -272,24 +270,33 @@ Images voxelise(const Pack& pack, const VoxelOptions& options, const Grid& grid)
       instances.push_back({static_cast<std::uint32_t>(g), dx, dz});
     }
   }
+  return instances;
+}
 
-  // Triangles binned by the slices (z rows) their projection covers, as a CSR table.
-  std::vector<std::size_t> start(nz + 1, 0);
+// The instances' triangles binned by the slices (z rows) their projection covers, as a CSR
+// table: slice k's entries are entries[start[k], start[k + 1]).
+struct SliceBins {
+  std::vector<std::size_t> start;
   std::vector<BinEntry> entries;
+};
+
+SliceBins bin_by_slice(const Pack& pack, const std::vector<Instance>& instances, const std::vector<double>& zs) {
+  const std::uint64_t nz = zs.size();
+  SliceBins bins;
+  bins.start.assign(nz + 1, 0);
   for (int pass = 0; pass < 2; ++pass) {
     std::vector<std::size_t> fill;
     if (pass == 1) {
-      for (std::uint64_t k = 0; k < nz; ++k) start[k + 1] += start[k];
-      entries.resize(start[nz]);
-      fill.assign(start.begin(), start.end() - 1);
+      for (std::uint64_t k = 0; k < nz; ++k) bins.start[k + 1] += bins.start[k];
+      bins.entries.resize(bins.start[nz]);
+      fill.assign(bins.start.begin(), bins.start.end() - 1);
     }
     for (std::uint32_t inst = 0; inst < instances.size(); ++inst) {
       const Instance& in = instances[inst];
       const auto& triangles = pack.triangles_of(in.grain);
       for (std::uint32_t t = 0; t < triangles.size(); ++t) {
-        const auto& tri = triangles[t];
         double lo = kInf, hi = -kInf;
-        for (std::uint32_t v : tri) {
+        for (std::uint32_t v : triangles[t]) {
           const double z = pack.vertex(in.grain, v)[2] + in.dz;
           lo = std::min(lo, z);
           hi = std::max(hi, z);
@@ -297,13 +304,52 @@ Images voxelise(const Pack& pack, const VoxelOptions& options, const Grid& grid)
         const auto [k0, k1] = index_range(zs, lo, hi);
         for (std::size_t k = k0; k < k1; ++k) {
           if (pass == 0)
-            ++start[k + 1];
+            ++bins.start[k + 1];
           else
-            entries[fill[k]++] = {inst, t};
+            bins.entries[fill[k]++] = {inst, t};
         }
       }
     }
   }
+  return bins;
+}
+
+// Where the rows (y, z) of slice k cross the binned triangles, sorted by row, instance and x.
+void slice_crossings(const Pack& pack, const std::vector<Instance>& instances, const SliceBins& bins, const Grid& grid,
+                     std::uint64_t k, std::vector<Crossing>& crossings) {
+  const auto& ys = grid.centre[1];
+  crossings.clear();
+  for (std::size_t e = bins.start[k]; e < bins.start[k + 1]; ++e) {
+    const Instance& in = instances[bins.entries[e].instance];
+    const auto& tri = pack.triangles_of(in.grain)[bins.entries[e].triangle];
+    const auto a = pack.vertex(in.grain, tri[0]);
+    const auto b = pack.vertex(in.grain, tri[1]);
+    const auto c = pack.vertex(in.grain, tri[2]);
+    // The row point is moved onto the original grain (not the triangle onto the image), so all
+    // triangles of an image see one and the same point.
+    const double pz = grid.centre[2][k] - in.dz;
+    const auto [j0, j1] = index_range(ys, std::min({a[1], b[1], c[1]}), std::max({a[1], b[1], c[1]}));
+    for (std::size_t j = j0; j < j1; ++j) {
+      const double py = ys[j];
+      double wc, wa, wb;  // sub-areas opposite c, a, b: barycentric weights
+      const int s0 = orient_sos(a[1], a[2], b[1], b[2], py, pz, wc);
+      if (s0 == 0) continue;
+      if (orient_sos(b[1], b[2], c[1], c[2], py, pz, wa) != s0) continue;
+      if (orient_sos(c[1], c[2], a[1], a[2], py, pz, wb) != s0) continue;
+      const double sum = wa + wb + wc;
+      double x = sum != 0.0 ? (wa * a[0] + wb * b[0] + wc * c[0]) / sum : (a[0] + b[0] + c[0]) / 3.0;
+      x = std::clamp(x, std::min({a[0], b[0], c[0]}), std::max({a[0], b[0], c[0]}));
+      crossings.push_back({static_cast<std::uint32_t>(j), bins.entries[e].instance, x + in.dx});
+    }
+  }
+  std::sort(crossings.begin(), crossings.end());
+}
+
+Images voxelise(const Pack& pack, const VoxelOptions& options, const Grid& grid) {
+  const std::uint64_t nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2];
+  const auto& xs = grid.centre[0];
+  const std::vector<Instance> instances = grid_instances(pack, grid);
+  const SliceBins bins = bin_by_slice(pack, instances, grid.centre[2]);
 
   const auto solid_byte = static_cast<char>(1 - options.pore_value);
   const auto pore_byte = static_cast<char>(options.pore_value);
@@ -318,32 +364,7 @@ Images voxelise(const Pack& pack, const VoxelOptions& options, const Grid& grid)
   tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, nz), [&](const tbb::blocked_range<std::uint64_t>& r) {
     std::vector<Crossing> crossings;
     for (std::uint64_t k = r.begin(); k != r.end(); ++k) {
-      crossings.clear();
-      for (std::size_t e = start[k]; e < start[k + 1]; ++e) {
-        const Instance& in = instances[entries[e].instance];
-        const auto& tri = pack.triangles_of(in.grain)[entries[e].triangle];
-        const auto a = pack.vertex(in.grain, tri[0]);
-        const auto b = pack.vertex(in.grain, tri[1]);
-        const auto c = pack.vertex(in.grain, tri[2]);
-        // The row point is moved onto the original grain (not the triangle onto the image), so all
-        // triangles of an image see one and the same point.
-        const double pz = zs[k] - in.dz;
-        const auto [j0, j1] = index_range(ys, std::min({a[1], b[1], c[1]}), std::max({a[1], b[1], c[1]}));
-        for (std::size_t j = j0; j < j1; ++j) {
-          const double py = ys[j];
-          double wc, wa, wb;  // sub-areas opposite c, a, b: barycentric weights
-          const int s0 = orient_sos(a[1], a[2], b[1], b[2], py, pz, wc);
-          if (s0 == 0) continue;
-          if (orient_sos(b[1], b[2], c[1], c[2], py, pz, wa) != s0) continue;
-          if (orient_sos(c[1], c[2], a[1], a[2], py, pz, wb) != s0) continue;
-          const double sum = wa + wb + wc;
-          double x = sum != 0.0 ? (wa * a[0] + wb * b[0] + wc * c[0]) / sum : (a[0] + b[0] + c[0]) / 3.0;
-          x = std::clamp(x, std::min({a[0], b[0], c[0]}), std::max({a[0], b[0], c[0]}));
-          crossings.push_back({static_cast<std::uint32_t>(j), entries[e].instance, x + in.dx});
-        }
-      }
-      std::sort(crossings.begin(), crossings.end());
-
+      slice_crossings(pack, instances, bins, grid, k, crossings);
       const std::uint64_t slice = k * nx * ny;
       std::fill(solid + slice, solid + slice + nx * ny, pore_byte);
       if (label_bytes) std::fill(labels + slice * label_bytes, labels + (slice + nx * ny) * label_bytes, '\0');

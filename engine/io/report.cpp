@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "atomic_file.h"
@@ -28,24 +29,10 @@ void sorting_members(JsonWriter& j, const SortingCoefficients& s, bool sizes) {
 
 namespace {
 
-// The report's figures, as members of the object `j` has open.
-void report_members(JsonWriter& j, const Pack& pack, const PackAnalysis& a) {
-  const Scene& scene = pack.scene;
-  const RunStats& st = pack.stats;
+// Each type's shape: its refinement (built-in shapes), or what its shape file held and what the
+// convex hull and decimation did to it (when the files were read: a run, not a saved pack).
+void grain_type_members(JsonWriter& j, const Scene& scene) {
   using ull = unsigned long long;
-  j.key("settle3d_version").value(kVersion);
-  j.key("scene").value(scene.source.string());
-  j.key("seed").value(ull(scene.seed));
-  j.key("pack_hash").value(pack_hash_hex(pack));
-  j.key("box_mm").begin_array();
-  for (double v : scene.box_size) j.value(v);
-  j.end_array();
-  j.key("box_origin_mm").begin_array();
-  for (double v : scene.box_origin) j.value(v);
-  j.end_array();
-  j.key("refinement").value(scene.refinement);
-  // Each type's shape: its refinement (built-in shapes), or what its shape file held and what the
-  // convex hull and decimation did to it (when the files were read: a run, not a saved pack).
   j.key("grain_types").begin_array();
   for (const GrainKind& kind : scene.grains) {
     j.begin_object();
@@ -70,16 +57,86 @@ void report_members(JsonWriter& j, const Pack& pack, const PackAnalysis& a) {
     j.end_object();
   }
   j.end_array();
+}
+
+void processes_member(JsonWriter& j, bool rotation, bool sliding) {
+  j.key("processes").begin_array().value("translation");
+  if (rotation) j.value("rotation");
+  if (sliding) j.value("sliding");
+  j.end_array();
+}
+
+void mass_percent_member(JsonWriter& j, const char* key, const std::vector<ClassShare>& shares, bool target) {
+  j.key(key).begin_object();
+  for (const ClassShare& c : shares) j.key(c.type + "." + c.fraction).value(target ? c.target_percent : c.settled_percent);
+  j.end_object();
+}
+
+// Per layer (one entry for a scene without layers): its slab, grains, porosity, sorting and
+// mass spectrum against its own target.
+void layer_members(JsonWriter& j, const Scene& scene, const std::vector<Layer>& layers, const PackAnalysis& a) {
+  using ull = unsigned long long;
+  j.key("layers").begin_array();
+  for (std::size_t l = 0; l < a.layers.size(); ++l) {
+    const LayerAnalysis& la = a.layers[l];
+    j.begin_object();
+    j.key("layer").value(ull(l + 1));
+    j.key("from_foundation").value(l < scene.first_own_layer);
+    j.key("bottom_mm").value(la.bottom_mm);
+    j.key("top_mm").value(la.top_mm);
+    j.key("grains_lowest_mm").value(la.grains_lowest_mm);
+    j.key("grains_highest_mm").value(la.grains_highest_mm);
+    j.key("centres_highest_mm").value(la.centres_highest_mm);
+    processes_member(j, layers[l].rotation, layers[l].sliding);
+    j.key("grains").value(ull(la.grains_in_box));
+    j.key("porosity").value(la.porosity);
+    sorting_members(j, la.sorting, false);
+    mass_percent_member(j, "mass_percent", la.mass_percent, false);
+    mass_percent_member(j, "mass_percent_target", la.mass_percent, true);
+    j.end_object();
+  }
+  j.end_array();
+}
+
+// The run's work counters, in report order.
+constexpr std::pair<const char*, std::uint64_t RunStats::*> kWorkCounters[] = {
+    {"translations", &RunStats::translations},
+    {"rotations", &RunStats::rotations},
+    {"drop_pairs", &RunStats::drop_pairs},
+    {"sweeps", &RunStats::sweeps},
+    {"sweep_pairs", &RunStats::sweep_pairs},
+    {"sweep_exact_pairs", &RunStats::sweep_exact_pairs},
+    {"sweep_second_tries", &RunStats::sweep_second_tries},
+    {"contact_searches", &RunStats::contact_searches},
+    {"contact_pairs", &RunStats::contact_pairs},
+    {"contact_exact_pairs", &RunStats::contact_exact_pairs},
+    {"resettled", &RunStats::resettled},
+};
+
+// The report's figures, as members of the object `j` has open.
+void report_members(JsonWriter& j, const Pack& pack, const PackAnalysis& a) {
+  const Scene& scene = pack.scene;
+  const RunStats& st = pack.stats;
+  using ull = unsigned long long;
+  j.key("settle3d_version").value(kVersion);
+  j.key("scene").value(scene.source.string());
+  j.key("seed").value(ull(scene.seed));
+  j.key("pack_hash").value(pack_hash_hex(pack));
+  j.key("box_mm").begin_array();
+  for (double v : scene.box_size) j.value(v);
+  j.end_array();
+  j.key("box_origin_mm").begin_array();
+  for (double v : scene.box_origin) j.value(v);
+  j.end_array();
+  j.key("refinement").value(scene.refinement);
+  grain_type_members(j, scene);
   bool rotation = false, sliding = false;  // what any layer uses
   const std::vector<Layer> layers = layers_of(scene);
   for (const Layer& l : layers) {
     rotation |= l.rotation;
     sliding |= l.sliding;
   }
-  j.key("processes").begin_array().value("translation");
-  if (rotation) j.value("rotation");
-  if (sliding) j.value("sliding");
-  j.end_array();
+  processes_member(j, rotation, sliding);
   if (!scene.foundation.empty()) {
     j.key("deposited_on").begin_array();  // the scenes of the pack's lower layers, bottom first
     for (const SceneSource& f : scene.foundation) j.value(f.source.string());
@@ -109,56 +166,11 @@ void report_members(JsonWriter& j, const Pack& pack, const PackAnalysis& a) {
   j.key("porosity_total").value(a.porosity_total);
   j.key("porosity_effective").value(a.porosity_effective);
   sorting_members(j, a.sorting, true);
-  j.key("mass_percent").begin_object();
-  for (const ClassShare& c : a.mass_percent) j.key(c.type + "." + c.fraction).value(c.settled_percent);
-  j.end_object();
-  if (layers.size() == 1) {
-    j.key("mass_percent_target").begin_object();
-    for (const ClassShare& c : a.mass_percent) j.key(c.type + "." + c.fraction).value(c.target_percent);
-    j.end_object();
-  }
-  // Per layer (one entry for a scene without layers): its slab, grains, porosity, sorting and
-  // mass spectrum against its own target.
-  j.key("layers").begin_array();
-  for (std::size_t l = 0; l < a.layers.size(); ++l) {
-    const LayerAnalysis& la = a.layers[l];
-    const Layer& layer = layers[l];
-    j.begin_object();
-    j.key("layer").value(ull(l + 1));
-    j.key("from_foundation").value(l < scene.first_own_layer);
-    j.key("bottom_mm").value(la.bottom_mm);
-    j.key("top_mm").value(la.top_mm);
-    j.key("grains_lowest_mm").value(la.grains_lowest_mm);
-    j.key("grains_highest_mm").value(la.grains_highest_mm);
-    j.key("centres_highest_mm").value(la.centres_highest_mm);
-    j.key("processes").begin_array().value("translation");
-    if (layer.rotation) j.value("rotation");
-    if (layer.sliding) j.value("sliding");
-    j.end_array();
-    j.key("grains").value(ull(la.grains_in_box));
-    j.key("porosity").value(la.porosity);
-    sorting_members(j, la.sorting, false);
-    j.key("mass_percent").begin_object();
-    for (const ClassShare& c : la.mass_percent) j.key(c.type + "." + c.fraction).value(c.settled_percent);
-    j.end_object();
-    j.key("mass_percent_target").begin_object();
-    for (const ClassShare& c : la.mass_percent) j.key(c.type + "." + c.fraction).value(c.target_percent);
-    j.end_object();
-    j.end_object();
-  }
-  j.end_array();
+  mass_percent_member(j, "mass_percent", a.mass_percent, false);
+  if (layers.size() == 1) mass_percent_member(j, "mass_percent_target", a.mass_percent, true);
+  layer_members(j, scene, layers, a);
 
-  j.key("translations").value(ull(st.translations));
-  j.key("rotations").value(ull(st.rotations));
-  j.key("drop_pairs").value(ull(st.drop_pairs));
-  j.key("sweeps").value(ull(st.sweeps));
-  j.key("sweep_pairs").value(ull(st.sweep_pairs));
-  j.key("sweep_exact_pairs").value(ull(st.sweep_exact_pairs));
-  j.key("sweep_second_tries").value(ull(st.sweep_second_tries));
-  j.key("contact_searches").value(ull(st.contact_searches));
-  j.key("contact_pairs").value(ull(st.contact_pairs));
-  j.key("contact_exact_pairs").value(ull(st.contact_exact_pairs));
-  j.key("resettled").value(ull(st.resettled));
+  for (const auto& [key, counter] : kWorkCounters) j.key(key).value(ull(st.*counter));
   j.key("threads").value(st.threads);
   j.key("elapsed_s").value(st.elapsed_s);
   j.key("grains_per_s").value(st.elapsed_s > 0.0 ? double(a.grains_settled) / st.elapsed_s : 0.0);

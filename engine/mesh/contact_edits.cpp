@@ -153,106 +153,85 @@ bool Complex::separate_pair(std::int32_t a, std::int32_t b, double step) {
 //    (share_patch). If that fails anywhere, the join is incomplete: the grains' faces there
 //    would lie on each other without crossing, hiding a sliver that both would enclose.
 // Closest first; ties by node and edge ids, so the result depends on the pack only.
-Complex::Joined Complex::join_pair(std::int32_t a, std::int32_t b, Placement placement) {
-  Joined joined;
+namespace {
+
+std::pair<std::uint32_t, std::uint32_t> edge_ends(std::uint64_t e) {
+  return {static_cast<std::uint32_t>(e >> 32), static_cast<std::uint32_t>(e)};
+}
+
+bool box_outside(Vec3 lo, Vec3 hi, Vec3 box_lo, Vec3 box_hi) {
+  return lo.x > box_hi.x || lo.y > box_hi.y || lo.z > box_hi.z || hi.x < box_lo.x || hi.y < box_lo.y || hi.z < box_lo.z;
+}
+
+}  // namespace
+
+// An edge of grain g and not of grain h.
+bool Complex::edge_of_only(std::uint64_t e, std::int32_t g, std::int32_t h) const {
+  const auto [u, w] = edge_ends(e);
+  const std::vector<std::int32_t> eg = edge_grains(u, w);
+  return std::binary_search(eg.begin(), eg.end(), g) && !std::binary_search(eg.begin(), eg.end(), h);
+}
+
+// Pairs of edges (of a, of b) within the radius, closest first, with their distance.
+std::vector<std::tuple<double, std::uint64_t, std::uint64_t>> Complex::near_edge_pairs(std::int32_t a, std::int32_t b) {
+  // Only edges of a within the radius of b's box.
+  Vec3 b_lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+            std::numeric_limits<double>::infinity()};
+  Vec3 b_hi = -1.0 * b_lo;
+  for (std::uint32_t n : grain_nodes(b)) {
+    const Vec3 p = pos_[n];
+    b_lo = {std::min(b_lo.x, p.x), std::min(b_lo.y, p.y), std::min(b_lo.z, p.z)};
+    b_hi = {std::max(b_hi.x, p.x), std::max(b_hi.y, p.y), std::max(b_hi.z, p.z)};
+  }
+  b_lo = b_lo - Vec3{r_, r_, r_};
+  b_hi = b_hi + Vec3{r_, r_, r_};
+  std::vector<std::uint64_t> edges_a;
+  for (std::uint32_t f : grain_faces_[static_cast<std::size_t>(a)])
+    if (faces_[f].alive && face_of(faces_[f], a) && !box_outside(tri_lo(tri(f)), tri_hi(tri(f)), b_lo, b_hi))
+      for (int k = 0; k < 3; ++k) edges_a.push_back(edge_key(faces_[f].v[k], faces_[f].v[(k + 1) % 3]));
+  std::sort(edges_a.begin(), edges_a.end());
+  edges_a.erase(std::unique(edges_a.begin(), edges_a.end()), edges_a.end());
+  std::vector<std::tuple<double, std::uint64_t, std::uint64_t>> out;
+  for (const std::uint64_t e : edges_a) {
+    if (!edge_of_only(e, a, b)) continue;
+    // Named copies, not structured bindings: the lambda below uses them (C++20 allows that,
+    // Clang 14 does not).
+    const auto ends_of_e = edge_ends(e);
+    const std::uint32_t u = ends_of_e.first, w = ends_of_e.second;
+    const Vec3 pu = pos_[u], pw = pos_[w];
+    const Vec3 lo{std::min(pu.x, pw.x) - r_, std::min(pu.y, pw.y) - r_, std::min(pu.z, pw.z) - r_};
+    const Vec3 hi{std::max(pu.x, pw.x) + r_, std::max(pu.y, pw.y) + r_, std::max(pu.z, pw.z) + r_};
+    visit_faces(lo, hi, [&](std::uint32_t f) {
+      if (!face_of(faces_[f], b)) return;
+      const Tri tf = tri(f);
+      if (box_outside(tri_lo(tf), tri_hi(tf), lo, hi)) return;
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t c = faces_[f].v[k], d = faces_[f].v[(k + 1) % 3];
+        if (c == u || c == w || d == u || d == w) continue;
+        const SegmentPair sp = closest_segments(pu, pw, pos_[c], pos_[d]);
+        const double dist = norm(sp.on_first - sp.on_second);
+        if (dist < r_ && edge_of_only(edge_key(c, d), b, a)) out.emplace_back(dist, e, edge_key(c, d));
+      }
+    });
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+// Two edges (of a, of b) that pass within the radius of each other away from their ends are split
+// at one new node between their closest points. An edge lying across a face crosses two of its
+// edges, so a pair whose edge was split meanwhile goes on with the part of it nearest the other.
+void Complex::split_crossing_edges(std::int32_t a, std::int32_t b, Placement placement) {
   // Both edges away from their ends by tau: the crossing is not a sliver of either.
   auto clear_of_ends = [&](const SegmentPair& sp, double len1, double len2) {
-    return sp.s * len1 > tau_ && (1.0 - sp.s) * len1 > tau_ && sp.t * len2 > tau_ &&
-           (1.0 - sp.t) * len2 > tau_;
+    return sp.s * len1 > tau_ && (1.0 - sp.s) * len1 > tau_ && sp.t * len2 > tau_ && (1.0 - sp.t) * len2 > tau_;
   };
-  auto ends = [](std::uint64_t e) {
-    return std::pair{static_cast<std::uint32_t>(e >> 32), static_cast<std::uint32_t>(e)};
-  };
-  // An edge of grain g and not of grain h.
-  auto edge_of = [&](std::uint64_t e, std::int32_t g, std::int32_t h) {
-    const auto [u, w] = ends(e);
-    const std::vector<std::int32_t> eg = edge_grains(u, w);
-    return std::binary_search(eg.begin(), eg.end(), g) && !std::binary_search(eg.begin(), eg.end(), h);
-  };
-  // Pairs of edges (of a, of b) within the radius, with their closest points.
-  auto near_edge_pairs = [&]() {
-    // Only edges of a within the radius of b's box.
-    Vec3 b_lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-              std::numeric_limits<double>::infinity()};
-    Vec3 b_hi = -1.0 * b_lo;
-    for (std::uint32_t n : grain_nodes(b)) {
-      const Vec3 p = pos_[n];
-      b_lo = {std::min(b_lo.x, p.x), std::min(b_lo.y, p.y), std::min(b_lo.z, p.z)};
-      b_hi = {std::max(b_hi.x, p.x), std::max(b_hi.y, p.y), std::max(b_hi.z, p.z)};
-    }
-    b_lo = b_lo - Vec3{r_, r_, r_};
-    b_hi = b_hi + Vec3{r_, r_, r_};
-    auto outside = [](Vec3 lo, Vec3 hi, Vec3 box_lo, Vec3 box_hi) {
-      return lo.x > box_hi.x || lo.y > box_hi.y || lo.z > box_hi.z || hi.x < box_lo.x ||
-             hi.y < box_lo.y || hi.z < box_lo.z;
-    };
-    std::vector<std::uint64_t> edges_a;
-    for (std::uint32_t f : grain_faces_[static_cast<std::size_t>(a)])
-      if (faces_[f].alive && face_of(faces_[f], a) && !outside(tri_lo(tri(f)), tri_hi(tri(f)), b_lo, b_hi))
-        for (int k = 0; k < 3; ++k) edges_a.push_back(edge_key(faces_[f].v[k], faces_[f].v[(k + 1) % 3]));
-    std::sort(edges_a.begin(), edges_a.end());
-    edges_a.erase(std::unique(edges_a.begin(), edges_a.end()), edges_a.end());
-    std::vector<std::tuple<double, std::uint64_t, std::uint64_t>> out;
-    for (const std::uint64_t e : edges_a) {
-      if (!edge_of(e, a, b)) continue;
-      // Named copies, not structured bindings: the lambda below uses them (C++20 allows that,
-      // Clang 14 does not).
-      const auto ends_of_e = ends(e);
-      const std::uint32_t u = ends_of_e.first, w = ends_of_e.second;
-      const Vec3 pu = pos_[u], pw = pos_[w];
-      const Vec3 lo{std::min(pu.x, pw.x) - r_, std::min(pu.y, pw.y) - r_, std::min(pu.z, pw.z) - r_};
-      const Vec3 hi{std::max(pu.x, pw.x) + r_, std::max(pu.y, pw.y) + r_, std::max(pu.z, pw.z) + r_};
-      visit_faces(lo, hi, [&](std::uint32_t f) {
-        if (!face_of(faces_[f], b)) return;
-        const Tri tf = tri(f);
-        if (outside(tri_lo(tf), tri_hi(tf), lo, hi)) return;
-        for (int k = 0; k < 3; ++k) {
-          const std::uint32_t c = faces_[f].v[k], d = faces_[f].v[(k + 1) % 3];
-          if (c == u || c == w || d == u || d == w) continue;
-          const SegmentPair sp = closest_segments(pu, pw, pos_[c], pos_[d]);
-          const double dist = norm(sp.on_first - sp.on_second);
-          if (dist < r_ && edge_of(edge_key(c, d), b, a)) out.emplace_back(dist, e, edge_key(c, d));
-        }
-      });
-    }
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
-    return out;
-  };
-
-  // Touching edges next to an end: that end has to join the other grain even when only touching
-  // features are joined.
-  std::unordered_set<std::uint32_t> needed;
-  for (const auto& [dist, e1, e2] : near_edge_pairs()) {
-    if (dist >= eps_) break;
-    joined.touching = true;
-    const auto [p1, q1] = ends(e1);
-    const auto [p2, q2] = ends(e2);
-    const SegmentPair sp = closest_segments(pos_[p1], pos_[q1], pos_[p2], pos_[q2]);
-    for (const auto& [n, t, len] : {std::tuple{p1, sp.s, norm(pos_[q1] - pos_[p1])}, std::tuple{q1, 1.0 - sp.s, norm(pos_[q1] - pos_[p1])},
-                                    std::tuple{p2, sp.t, norm(pos_[q2] - pos_[p2])}, std::tuple{q2, 1.0 - sp.t, norm(pos_[q2] - pos_[p2])}})
-      if (t * len <= tau_) needed.insert(n);
-  }
-
-  std::vector<std::tuple<double, std::uint32_t, std::int32_t>> near_nodes;
-  for (const auto& [g, h] : {std::pair{a, b}, std::pair{b, a}})
-    for (std::uint32_t n : grain_nodes(g)) {
-      if (on_grain(n, h)) continue;
-      const SurfacePoint sp = closest_on_grain(pos_[n], h, n);
-      if (sp.dist < r_) near_nodes.emplace_back(sp.dist, n, h);
-    }
-  std::sort(near_nodes.begin(), near_nodes.end());
-  for (const auto& [d0, n0, h] : near_nodes) {
-    joined.touching = joined.touching || d0 < eps_;
-    if (placement == Placement::touching_only && d0 >= eps_ && !needed.count(n0)) continue;
-    snap_node(resolve(n0), h, placement);
-  }
-
-  const auto near_edges = near_edge_pairs();
+  const auto near_edges = near_edge_pairs(a, b);
   std::unordered_map<std::uint64_t, std::pair<std::uint64_t, std::uint64_t>> parts;
   auto distance = [&](std::uint64_t e1, std::uint64_t e2) {
-    const auto [p1, q1] = ends(e1);
-    const auto [p2, q2] = ends(e2);
+    const auto [p1, q1] = edge_ends(e1);
+    const auto [p2, q2] = edge_ends(e2);
     const SegmentPair sp = closest_segments(pos_[p1], pos_[q1], pos_[p2], pos_[q2]);
     return norm(sp.on_first - sp.on_second);
   };
@@ -266,10 +245,10 @@ Complex::Joined Complex::join_pair(std::int32_t a, std::int32_t b, Placement pla
     if (placement == Placement::touching_only && dist0 >= eps_) continue;
     const std::uint64_t e1 = current(e1_0, e2_0);
     const std::uint64_t e2 = current(e2_0, e1);
-    const auto [p1, q1] = ends(e1);
-    const auto [p2, q2] = ends(e2);
+    const auto [p1, q1] = edge_ends(e1);
+    const auto [p2, q2] = edge_ends(e2);
     if (p1 == p2 || p1 == q2 || q1 == p2 || q1 == q2) continue;
-    if (!edge_of(e1, a, b) || !edge_of(e2, b, a)) continue;
+    if (!edge_of_only(e1, a, b) || !edge_of_only(e2, b, a)) continue;
     const SegmentPair sp = closest_segments(pos_[p1], pos_[q1], pos_[p2], pos_[q2]);
     if (norm(sp.on_first - sp.on_second) >= r_ ||
         !clear_of_ends(sp, norm(pos_[q1] - pos_[p1]), norm(pos_[q2] - pos_[p2])))
@@ -283,7 +262,38 @@ Complex::Joined Complex::join_pair(std::int32_t a, std::int32_t b, Placement pla
     parts[e1] = {edge_key(p1, x), edge_key(x, q1)};
     parts[e2] = {edge_key(p2, x), edge_key(x, q2)};
   }
+}
 
+Complex::Joined Complex::join_pair(std::int32_t a, std::int32_t b, Placement placement) {
+  Joined joined;
+  // Touching edges next to an end: that end has to join the other grain even when only touching
+  // features are joined.
+  std::unordered_set<std::uint32_t> needed;
+  for (const auto& [dist, e1, e2] : near_edge_pairs(a, b)) {
+    if (dist >= eps_) break;
+    joined.touching = true;
+    const auto [p1, q1] = edge_ends(e1);
+    const auto [p2, q2] = edge_ends(e2);
+    const SegmentPair sp = closest_segments(pos_[p1], pos_[q1], pos_[p2], pos_[q2]);
+    for (const auto& [n, t, len] : {std::tuple{p1, sp.s, norm(pos_[q1] - pos_[p1])}, std::tuple{q1, 1.0 - sp.s, norm(pos_[q1] - pos_[p1])},
+                                    std::tuple{p2, sp.t, norm(pos_[q2] - pos_[p2])}, std::tuple{q2, 1.0 - sp.t, norm(pos_[q2] - pos_[p2])}})
+      if (t * len <= tau_) needed.insert(n);
+  }
+  // Nodes of one within the radius of the other's surface, closest first.
+  std::vector<std::tuple<double, std::uint32_t, std::int32_t>> near_nodes;
+  for (const auto& [g, h] : {std::pair{a, b}, std::pair{b, a}})
+    for (std::uint32_t n : grain_nodes(g)) {
+      if (on_grain(n, h)) continue;
+      const SurfacePoint sp = closest_on_grain(pos_[n], h, n);
+      if (sp.dist < r_) near_nodes.emplace_back(sp.dist, n, h);
+    }
+  std::sort(near_nodes.begin(), near_nodes.end());
+  for (const auto& [d0, n0, h] : near_nodes) {
+    joined.touching = joined.touching || d0 < eps_;
+    if (placement == Placement::touching_only && d0 >= eps_ && !needed.count(n0)) continue;
+    snap_node(resolve(n0), h, placement);
+  }
+  split_crossing_edges(a, b, placement);
   joined.complete = share_patch(a, b) && share_patch(b, a);
   return joined;
 }

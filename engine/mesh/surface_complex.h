@@ -8,6 +8,9 @@
 // faces: contact_edits.cpp.
 #pragma once
 
+#include <tuple>
+#include <vector>
+
 #include "cleanup_geometry.h"
 #include "contact_cleanup.h"
 #include "settle3d/pack.h"
@@ -142,6 +145,9 @@ class Complex {
     bool complete = true;   // every patch shared (else an overlap could hide between the grains)
   };
   Joined join_pair(std::int32_t a, std::int32_t b, Placement placement);
+  std::vector<std::tuple<double, std::uint64_t, std::uint64_t>> near_edge_pairs(std::int32_t a, std::int32_t b);
+  void split_crossing_edges(std::int32_t a, std::int32_t b, Placement placement);
+  bool edge_of_only(std::uint64_t e, std::int32_t g, std::int32_t h) const;
   void snap_node(std::uint32_t v, std::int32_t g, Placement placement);
   bool share_patch(std::int32_t a, std::int32_t b);
   bool separate_pair(std::int32_t a, std::int32_t b, double step);
