@@ -217,13 +217,232 @@ const char* boundary_name(PropertyBoundary b) {
   return "";
 }
 
-PropertiesResult compute_properties(const LabelledImage& image, const PropertiesOptions& o) {
+namespace {
+
+void check_options(const PropertiesOptions& o) {
   if (!(o.tolerance > 0.0 && o.tolerance < 1.0)) throw InputError("--tolerance: must be between 0 and 1 (a relative residual)");
   const bool axis_solves = std::any_of(o.compute.begin(), o.compute.end(), [](Property p) { return p != Property::elastic; });
   if (o.axes.empty() && axis_solves) throw InputError("--axes: give at least one of x, y, z");
   if (o.compute.empty()) throw InputError("--compute: give at least one property");
   if (!(o.clay_conductivity >= 0.0 && std::isfinite(o.clay_conductivity)))
     throw InputError("--clay-conductivity: must be 0 or more (relative to the brine)");
+}
+
+bool wants(const PropertiesOptions& o, Property p) { return std::count(o.compute.begin(), o.compute.end(), p) > 0; }
+
+// Pore labels: as given, or the phases named "pore"; is_pore_label and the pore map from them.
+// Returns the number of pore voxels.
+std::uint64_t pore_space(const LabelledImage& image, const PropertiesOptions& o, PropertiesResult& r,
+                         std::vector<std::uint8_t>& is_pore_label, std::vector<std::uint8_t>& pore) {
+  const std::uint64_t voxels = image.labels.size();
+  r.pore_labels = o.pore_labels;
+  if (r.pore_labels.empty())
+    for (const auto& [label, name] : image.phases)
+      if (name == "pore") r.pore_labels.push_back(label);
+  for (const auto l : r.pore_labels)
+    if (!image.phases.count(l))
+      r.warnings.push_back("pore label " + std::to_string(l) + " does not occur in the image");
+  is_pore_label.assign(65536, 0);
+  for (const auto l : r.pore_labels) is_pore_label[l] = 1;
+  pore.resize(voxels);
+  std::uint64_t pores = 0;
+  for (std::uint64_t v = 0; v < voxels; ++v) pores += pore[v] = is_pore_label[image.labels[v]];
+  r.porosity = static_cast<double>(pores) / static_cast<double>(voxels);
+  if (pores == 0 && (wants(o, Property::permeability) || wants(o, Property::formation_factor)))
+    throw InputError(image.source + ": no pore voxel (pore labels: " +
+                     (r.pore_labels.empty() ? std::string("none named \"pore\"; give --pore-labels")
+                                            : std::to_string(r.pore_labels.front()) + ", ...") + ")");
+  return pores;
+}
+
+// The labels as phases of the conduction solves (phase index = position in labels_used), with
+// each phase's conductivity for the formation factor (brine 1, clay as given, grains 0) and the
+// thermal one.
+struct ConductionPhases {
+  std::vector<std::uint16_t> labels_used;
+  std::vector<std::uint8_t> phase_of;  // per voxel
+  std::vector<double> ff_sigma, thermal_sigma;
+};
+
+ConductionPhases conduction_phases(const LabelledImage& image, const PropertiesOptions& o,
+                                   const std::vector<std::uint8_t>& is_pore_label) {
+  const bool wants_thermal = wants(o, Property::thermal);
+  ConductionPhases c;
+  for (const auto& [label, name] : image.phases) c.labels_used.push_back(label);
+  if (c.labels_used.size() > 255) throw InputError(image.source + ": more than 255 different labels");
+  c.phase_of.resize(image.labels.size());
+  {
+    std::vector<std::uint8_t> index(65536, 0);
+    for (std::size_t p = 0; p < c.labels_used.size(); ++p) index[c.labels_used[p]] = static_cast<std::uint8_t>(p);
+    for (std::uint64_t v = 0; v < image.labels.size(); ++v) c.phase_of[v] = index[image.labels[v]];
+  }
+  c.ff_sigma.assign(c.labels_used.size(), 0.0);
+  c.thermal_sigma.assign(c.labels_used.size(), 0.0);
+  for (std::size_t p = 0; p < c.labels_used.size(); ++p) {
+    const std::uint16_t label = c.labels_used[p];
+    const std::string& name = image.phases.at(label);
+    if (is_pore_label[label]) {
+      c.ff_sigma[p] = 1.0;
+      const auto fluid = o.thermal_conductivity.find(o.pore_fluid);
+      if (wants_thermal && fluid == o.thermal_conductivity.end())
+        throw InputError("--pore-fluid " + o.pore_fluid + ": no conductivity for it (give --conductivity " + o.pore_fluid +
+                         "=W_PER_M_K)");
+      if (fluid != o.thermal_conductivity.end()) c.thermal_sigma[p] = fluid->second;
+      continue;
+    }
+    if (name == "clay") c.ff_sigma[p] = o.clay_conductivity;
+    const auto it = o.thermal_conductivity.find(name);
+    if (wants_thermal && it == o.thermal_conductivity.end())
+      throw InputError("thermal: label " + std::to_string(label) + " (" + name +
+                       ") has no conductivity; name the labels (--labels " + std::to_string(label) +
+                       "=quartz) or give one (--conductivity " + name + "=W_PER_M_K)");
+    if (it != o.thermal_conductivity.end()) {
+      if (!(it->second > 0.0 && std::isfinite(it->second)))
+        throw InputError("--conductivity " + name + ": must be positive (W/m/K)");
+      c.thermal_sigma[p] = it->second;
+    }
+  }
+  return c;
+}
+
+// Memory, before anything is solved: InputError beyond --max-memory.
+void check_memory(const LabelledImage& image, const PropertiesOptions& o, std::uint64_t pores) {
+  const std::uint64_t voxels = image.labels.size();
+  double worst = 0.0;
+  if (wants(o, Property::permeability)) worst = std::max(worst, solve_bytes(Property::permeability, voxels, pores));
+  if (wants(o, Property::formation_factor)) worst = std::max(worst, solve_bytes(Property::formation_factor, voxels, pores));
+  if (wants(o, Property::thermal)) worst = std::max(worst, solve_bytes(Property::thermal, voxels, voxels));
+  if (wants(o, Property::elastic)) worst = std::max(worst, solve_bytes(Property::elastic, voxels, voxels - pores));
+  worst += static_cast<double>(voxels) * 8.0;  // the image and its phase maps
+  if (o.keep_fields) worst += static_cast<double>(voxels) * 4.0 * 5.0 * static_cast<double>(o.axes.size());
+  if (worst / 1e9 > o.max_memory_gb) {
+    std::ostringstream what;
+    what.precision(3);
+    what << image.source << ": " << image.dims[0] << " x " << image.dims[1] << " x " << image.dims[2]
+         << " voxels need about " << worst / 1e9 << " GB, more than --max-memory " << o.max_memory_gb
+         << " GB; cut a --window, coarsen the voxel (--voxel, packs), or raise --max-memory";
+    throw InputError(what.str());
+  }
+}
+
+solvers::SolveControl control_for(const PropertiesOptions& o, const std::string& name) {
+  solvers::SolveControl c;
+  c.tolerance = o.tolerance;
+  c.max_iterations = o.max_iterations;
+  c.restart = 20;
+  c.cancel = o.cancel;
+  if (o.progress) {
+    const auto start = std::make_shared<Clock::time_point>(Clock::now());
+    c.monitor = [&o, name, start, tol = o.tolerance](int it, double res) {
+      const double elapsed = std::chrono::duration<double>(Clock::now() - *start).count();
+      o.progress(name, it, res, eta(elapsed, it, res, tol));
+    };
+  }
+  return c;
+}
+
+void record_solve(PropertiesResult& r, const char* property, int axis, const solvers::SolveReport& s, double setup,
+                  double solve, std::size_t bytes, std::size_t unknowns, std::size_t levels) {
+  SolveRecord rec;
+  rec.property = property;
+  rec.axis = axis;
+  rec.iterations = s.iterations;
+  rec.relative_residual = s.relative_residual;
+  rec.converged = s.converged;
+  rec.setup_seconds = setup;
+  rec.solve_seconds = solve;
+  rec.memory_mb = static_cast<double>(bytes) / 1e6;
+  rec.unknowns = unknowns;
+  rec.levels = levels;
+  r.solves.push_back(rec);
+  if (!s.converged)
+    r.warnings.push_back(std::string(property) + " " + axis_name_of(axis) + ": not converged in " +
+                         std::to_string(s.iterations) + " iterations (relative residual " +
+                         std::to_string(s.relative_residual) + "); raise --max-iterations or --tolerance");
+}
+
+// Connected porosity along the axis: pore in clusters that span it (as the solves see them).
+void connected_porosity(const LabelledImage& image, const PropertiesOptions& o, const solvers::VoxelGrid& grid,
+                        const std::vector<std::uint8_t>& pore, int axis, PropertiesResult& r) {
+  solvers::VoxelGrid g = grid;
+  const bool periodic = o.boundary == PropertyBoundary::periodic;
+  g.periodic = {periodic, periodic, periodic};
+  const solvers::VoxelClusters clusters = solvers::find_clusters(g, pore);
+  std::uint64_t spanning = 0;
+  for (std::size_t c = 0; c < clusters.size.size(); ++c)
+    if (clusters.spans[c][axis]) spanning += clusters.size[c];
+  r.connected_porosity[axis] = static_cast<double>(spanning) / static_cast<double>(pore.size());
+  if (spanning == 0 && (wants(o, Property::permeability) || wants(o, Property::formation_factor)))
+    throw InputError(image.source + ": no connected pore path spans the image along " + axis_name_of(axis) +
+                     (periodic ? " (around the periodic image)" : " (from face to face)") +
+                     "; flow and conduction through the pores are zero; leave the axis out (--axes)");
+}
+
+void permeability_along(const LabelledImage& image, const PropertiesOptions& o, const solvers::VoxelGrid& grid,
+                        const std::vector<std::uint8_t>& pore, int axis, PropertiesResult& r) {
+  const double h_m = image.voxel_mm * 1e-3;
+  const solvers::FlowBoundary flow_boundary = o.boundary == PropertyBoundary::periodic ? solvers::FlowBoundary::periodic
+                                              : o.boundary == PropertyBoundary::walls  ? solvers::FlowBoundary::walls
+                                                                                       : solvers::FlowBoundary::symmetry;
+  solvers::StokesOptions so;
+  const solvers::StokesResult s = solvers::solve_stokes(
+      grid, pore, axis, flow_boundary, control_for(o, std::string("permeability ") + axis_name_of(axis)), so, o.keep_fields);
+  r.permeability_m2[axis] = s.permeability * h_m * h_m;
+  if (o.boundary == PropertyBoundary::periodic)
+    r.permeability_column_m2[axis] = {s.mean_velocity[0] * h_m * h_m, s.mean_velocity[1] * h_m * h_m,
+                                      s.mean_velocity[2] * h_m * h_m};
+  record_solve(r, "permeability", axis, s.solve, s.setup_seconds, s.solve_seconds, s.bytes,
+               s.velocity_unknowns + s.pressure_unknowns, std::max(s.velocity_levels.size(), s.pressure_levels.size()));
+  if (o.keep_fields) {
+    // For a pressure gradient of 1 Pa/m and mu = 1 Pa s: u = u_solver h^2 (per unit body force)
+    // or u_solver n h^2 (per unit drop over n voxels); p likewise with h (or n h).
+    const double g_scale = o.boundary == PropertyBoundary::periodic ? 1.0 : static_cast<double>(image.dims[axis]);
+    std::vector<float> u = s.velocity, p = s.pressure;
+    for (float& x : u) x = static_cast<float>(x * g_scale * h_m * h_m);
+    for (float& x : p) x = static_cast<float>(x * g_scale * h_m);
+    r.velocity[axis] = std::move(u);
+    r.pressure[axis] = std::move(p);
+  }
+}
+
+solvers::Boundary conduction_boundary(const PropertiesOptions& o) {
+  return o.boundary == PropertyBoundary::periodic ? solvers::Boundary::periodic : solvers::Boundary::walls;
+}
+
+void formation_factor_along(const LabelledImage& image, const PropertiesOptions& o, const solvers::VoxelGrid& grid,
+                            const ConductionPhases& phases, int axis, PropertiesResult& r) {
+  const double h_m = image.voxel_mm * 1e-3;
+  const std::uint64_t voxels = image.labels.size();
+  solvers::ConductionProblem cp{grid, phases.phase_of, phases.ff_sigma};
+  const solvers::ConductionResult c = solvers::solve_conduction(
+      cp, axis, conduction_boundary(o), control_for(o, std::string("formation factor ") + axis_name_of(axis)), {},
+      o.keep_fields);
+  r.formation_factor[axis] = c.conductivity > 0.0 ? 1.0 / c.conductivity : INFINITY;
+  r.tortuosity[axis] = r.formation_factor[axis] * r.porosity;
+  r.cementation_exponent[axis] = -std::log(r.formation_factor[axis]) / std::log(r.porosity);
+  record_solve(r, "formation_factor", axis, c.solve, c.setup_seconds, c.solve_seconds, c.bytes, c.unknowns, c.levels.size());
+  if (o.keep_fields) {
+    std::vector<float> phi(voxels, 0.0f);
+    const double scale = (o.boundary == PropertyBoundary::periodic ? 1.0 : static_cast<double>(image.dims[axis])) * h_m;
+    for (std::uint64_t v = 0; v < voxels; ++v)
+      phi[v] = std::isnan(c.potential[v]) ? 0.0f : static_cast<float>(c.potential[v] * scale);
+    r.potential[axis] = std::move(phi);
+  }
+}
+
+void thermal_along(const PropertiesOptions& o, const solvers::VoxelGrid& grid, const ConductionPhases& phases, int axis,
+                   PropertiesResult& r) {
+  solvers::ConductionProblem cp{grid, phases.phase_of, phases.thermal_sigma};
+  const solvers::ConductionResult c = solvers::solve_conduction(
+      cp, axis, conduction_boundary(o), control_for(o, std::string("thermal ") + axis_name_of(axis)));
+  r.thermal_conductivity_W_mK[axis] = c.conductivity;
+  record_solve(r, "thermal", axis, c.solve, c.setup_seconds, c.solve_seconds, c.bytes, c.unknowns, c.levels.size());
+}
+
+}  // namespace
+
+PropertiesResult compute_properties(const LabelledImage& image, const PropertiesOptions& o) {
+  check_options(o);
   const std::uint64_t voxels = image.dims[0] * image.dims[1] * image.dims[2];
   if (voxels == 0 || image.labels.size() != voxels) throw InputError(image.source + ": empty image");
   if (voxels >= (std::uint64_t{1} << 30))
@@ -241,203 +460,28 @@ PropertiesResult compute_properties(const LabelledImage& image, const Properties
   r.source_dims = image.source_dims;
   r.boundary = o.boundary;
   r.warnings = image.warnings;
-
-  // Pore labels: as given, or the phases named "pore".
-  r.pore_labels = o.pore_labels;
-  if (r.pore_labels.empty())
-    for (const auto& [label, name] : image.phases)
-      if (name == "pore") r.pore_labels.push_back(label);
-  for (const auto l : r.pore_labels)
-    if (!image.phases.count(l))
-      r.warnings.push_back("pore label " + std::to_string(l) + " does not occur in the image");
-  std::vector<std::uint8_t> is_pore_label(65536, 0);
-  for (const auto l : r.pore_labels) is_pore_label[l] = 1;
-  std::vector<std::uint8_t> pore(voxels);
-  std::uint64_t pores = 0;
-  for (std::uint64_t v = 0; v < voxels; ++v) pores += pore[v] = is_pore_label[image.labels[v]];
-  r.porosity = static_cast<double>(pores) / static_cast<double>(voxels);
-  const bool needs_pores = std::any_of(o.compute.begin(), o.compute.end(), [](Property p) {
-    return p == Property::permeability || p == Property::formation_factor;
-  });
-  if (pores == 0 && needs_pores)
-    throw InputError(image.source + ": no pore voxel (pore labels: " +
-                     (r.pore_labels.empty() ? std::string("none named \"pore\"; give --pore-labels")
-                                            : std::to_string(r.pore_labels.front()) + ", ...") + ")");
+  std::vector<std::uint8_t> is_pore_label, pore;
+  const std::uint64_t pores = pore_space(image, o, r, is_pore_label, pore);
   if (o.boundary == PropertyBoundary::periodic)
     for (int a = 0; a < 3; ++a)
       if (!image.periodic[a] && image.kind == "pack")
         r.warnings.push_back(std::string("--boundary periodic: the pack does not repeat along ") + axis_name_of(a) +
                              " (its floor and top, or its side walls): the image's two faces there are joined as if it did");
-
-  const bool wants_flow = std::count(o.compute.begin(), o.compute.end(), Property::permeability) > 0;
-  const bool wants_ff = std::count(o.compute.begin(), o.compute.end(), Property::formation_factor) > 0;
-  const bool wants_thermal = std::count(o.compute.begin(), o.compute.end(), Property::thermal) > 0;
-  const bool wants_elastic = std::count(o.compute.begin(), o.compute.end(), Property::elastic) > 0;
-
-  // Phases of the labels for the conduction solves (phase index = position in `labels_used`).
-  std::vector<std::uint16_t> labels_used;
-  for (const auto& [label, name] : image.phases) labels_used.push_back(label);
-  if (labels_used.size() > 255) throw InputError(image.source + ": more than 255 different labels");
-  std::vector<std::uint8_t> phase_of(voxels);
-  {
-    std::vector<std::uint8_t> index(65536, 0);
-    for (std::size_t p = 0; p < labels_used.size(); ++p) index[labels_used[p]] = static_cast<std::uint8_t>(p);
-    for (std::uint64_t v = 0; v < voxels; ++v) phase_of[v] = index[image.labels[v]];
-  }
-  std::vector<double> ff_sigma(labels_used.size(), 0.0), thermal_sigma(labels_used.size(), 0.0);
-  for (std::size_t p = 0; p < labels_used.size(); ++p) {
-    const std::uint16_t label = labels_used[p];
-    const std::string& name = image.phases.at(label);
-    if (is_pore_label[label]) {
-      ff_sigma[p] = 1.0;
-      const auto fluid = o.thermal_conductivity.find(o.pore_fluid);
-      if (wants_thermal && fluid == o.thermal_conductivity.end())
-        throw InputError("--pore-fluid " + o.pore_fluid + ": no conductivity for it (give --conductivity " + o.pore_fluid +
-                         "=W_PER_M_K)");
-      if (fluid != o.thermal_conductivity.end()) thermal_sigma[p] = fluid->second;
-      continue;
-    }
-    if (name == "clay") ff_sigma[p] = o.clay_conductivity;
-    const auto it = o.thermal_conductivity.find(name);
-    if (wants_thermal && it == o.thermal_conductivity.end())
-      throw InputError("thermal: label " + std::to_string(label) + " (" + name +
-                       ") has no conductivity; name the labels (--labels " + std::to_string(label) +
-                       "=quartz) or give one (--conductivity " + name + "=W_PER_M_K)");
-    if (it != o.thermal_conductivity.end()) {
-      if (!(it->second > 0.0 && std::isfinite(it->second)))
-        throw InputError("--conductivity " + name + ": must be positive (W/m/K)");
-      thermal_sigma[p] = it->second;
-    }
-  }
-
-  // Memory, before anything is solved.
-  double worst = 0.0;
-  if (wants_flow) worst = std::max(worst, solve_bytes(Property::permeability, voxels, pores));
-  if (wants_ff) worst = std::max(worst, solve_bytes(Property::formation_factor, voxels, pores));
-  if (wants_thermal) worst = std::max(worst, solve_bytes(Property::thermal, voxels, voxels));
-  if (wants_elastic) worst = std::max(worst, solve_bytes(Property::elastic, voxels, voxels - pores));
-  worst += static_cast<double>(voxels) * 8.0;  // the image and its phase maps
-  if (o.keep_fields) worst += static_cast<double>(voxels) * 4.0 * 5.0 * static_cast<double>(o.axes.size());
-  if (worst / 1e9 > o.max_memory_gb) {
-    std::ostringstream what;
-    what.precision(3);
-    what << image.source << ": " << image.dims[0] << " x " << image.dims[1] << " x " << image.dims[2]
-         << " voxels need about " << worst / 1e9 << " GB, more than --max-memory " << o.max_memory_gb
-         << " GB; cut a --window, coarsen the voxel (--voxel, packs), or raise --max-memory";
-    throw InputError(what.str());
-  }
+  const ConductionPhases phases = conduction_phases(image, o, is_pore_label);
+  check_memory(image, o, pores);
 
   solvers::VoxelGrid grid{{static_cast<std::uint32_t>(image.dims[0]), static_cast<std::uint32_t>(image.dims[1]),
                            static_cast<std::uint32_t>(image.dims[2])},
                           {}};
-  const double h_m = image.voxel_mm * 1e-3;
-  auto control_for = [&](const std::string& name) {
-    solvers::SolveControl c;
-    c.tolerance = o.tolerance;
-    c.max_iterations = o.max_iterations;
-    c.restart = 20;
-    c.cancel = o.cancel;
-    if (o.progress) {
-      const auto start = std::make_shared<Clock::time_point>(Clock::now());
-      c.monitor = [&o, name, start, tol = o.tolerance](int it, double res) {
-        const double elapsed = std::chrono::duration<double>(Clock::now() - *start).count();
-        o.progress(name, it, res, eta(elapsed, it, res, tol));
-      };
-    }
-    return c;
-  };
-  auto record = [&](const char* property, int axis, const solvers::SolveReport& s, double setup, double solve,
-                    std::size_t bytes, std::size_t unknowns, std::size_t levels) {
-    SolveRecord rec;
-    rec.property = property;
-    rec.axis = axis;
-    rec.iterations = s.iterations;
-    rec.relative_residual = s.relative_residual;
-    rec.converged = s.converged;
-    rec.setup_seconds = setup;
-    rec.solve_seconds = solve;
-    rec.memory_mb = static_cast<double>(bytes) / 1e6;
-    rec.unknowns = unknowns;
-    rec.levels = levels;
-    r.solves.push_back(rec);
-    if (!s.converged)
-      r.warnings.push_back(std::string(property) + " " + axis_name_of(axis) + ": not converged in " +
-                           std::to_string(s.iterations) + " iterations (relative residual " +
-                           std::to_string(s.relative_residual) + "); raise --max-iterations or --tolerance");
-  };
-  const solvers::Boundary conduction_boundary =
-      o.boundary == PropertyBoundary::periodic ? solvers::Boundary::periodic : solvers::Boundary::walls;
-  const solvers::FlowBoundary flow_boundary = o.boundary == PropertyBoundary::periodic ? solvers::FlowBoundary::periodic
-                                              : o.boundary == PropertyBoundary::walls  ? solvers::FlowBoundary::walls
-                                                                                       : solvers::FlowBoundary::symmetry;
-
   for (const int axis : o.axes) {
     if (axis < 0 || axis > 2) throw InputError("--axes: x, y or z");
-    // Connected porosity along the axis: pore in clusters that span it (as the solves see them).
-    {
-      solvers::VoxelGrid g = grid;
-      const bool periodic = o.boundary == PropertyBoundary::periodic;
-      g.periodic = {periodic, periodic, periodic};
-      const solvers::VoxelClusters clusters = solvers::find_clusters(g, pore);
-      std::uint64_t spanning = 0;
-      for (std::size_t c = 0; c < clusters.size.size(); ++c)
-        if (clusters.spans[c][axis]) spanning += clusters.size[c];
-      r.connected_porosity[axis] = static_cast<double>(spanning) / static_cast<double>(voxels);
-      if (spanning == 0 && (wants_flow || wants_ff))
-        throw InputError(image.source + ": no connected pore path spans the image along " + axis_name_of(axis) +
-                         (periodic ? " (around the periodic image)" : " (from face to face)") +
-                         "; flow and conduction through the pores are zero; leave the axis out (--axes)");
-    }
-    const double n_axis = static_cast<double>(image.dims[axis]);
-    if (wants_flow) {
-      solvers::StokesOptions so;
-      const solvers::StokesResult s = solvers::solve_stokes(grid, pore, axis, flow_boundary,
-                                                            control_for(std::string("permeability ") + axis_name_of(axis)),
-                                                            so, o.keep_fields);
-      r.permeability_m2[axis] = s.permeability * h_m * h_m;
-      if (o.boundary == PropertyBoundary::periodic)
-        r.permeability_column_m2[axis] = {s.mean_velocity[0] * h_m * h_m, s.mean_velocity[1] * h_m * h_m,
-                                          s.mean_velocity[2] * h_m * h_m};
-      record("permeability", axis, s.solve, s.setup_seconds, s.solve_seconds, s.bytes,
-             s.velocity_unknowns + s.pressure_unknowns,
-             std::max(s.velocity_levels.size(), s.pressure_levels.size()));
-      if (o.keep_fields) {
-        // For a pressure gradient of 1 Pa/m and mu = 1 Pa s: u = u_solver h^2 (per unit body force)
-        // or u_solver n h^2 (per unit drop over n voxels); p likewise with h (or n h).
-        const double g_scale = o.boundary == PropertyBoundary::periodic ? 1.0 : n_axis;
-        std::vector<float> u = s.velocity, p = s.pressure;
-        for (float& x : u) x = static_cast<float>(x * g_scale * h_m * h_m);
-        for (float& x : p) x = static_cast<float>(x * g_scale * h_m);
-        r.velocity[axis] = std::move(u);
-        r.pressure[axis] = std::move(p);
-      }
-    }
-    if (wants_ff) {
-      solvers::ConductionProblem cp{grid, phase_of, ff_sigma};
-      const solvers::ConductionResult c = solvers::solve_conduction(
-          cp, axis, conduction_boundary, control_for(std::string("formation factor ") + axis_name_of(axis)), {},
-          o.keep_fields);
-      r.formation_factor[axis] = c.conductivity > 0.0 ? 1.0 / c.conductivity : INFINITY;
-      r.tortuosity[axis] = r.formation_factor[axis] * r.porosity;
-      r.cementation_exponent[axis] = -std::log(r.formation_factor[axis]) / std::log(r.porosity);
-      record("formation_factor", axis, c.solve, c.setup_seconds, c.solve_seconds, c.bytes, c.unknowns, c.levels.size());
-      if (o.keep_fields) {
-        std::vector<float> phi(voxels, 0.0f);
-        const double scale = (o.boundary == PropertyBoundary::periodic ? 1.0 : n_axis) * h_m;
-        for (std::uint64_t v = 0; v < voxels; ++v)
-          phi[v] = std::isnan(c.potential[v]) ? 0.0f : static_cast<float>(c.potential[v] * scale);
-        r.potential[axis] = std::move(phi);
-      }
-    }
-    if (wants_thermal) {
-      solvers::ConductionProblem cp{grid, phase_of, thermal_sigma};
-      const solvers::ConductionResult c = solvers::solve_conduction(
-          cp, axis, conduction_boundary, control_for(std::string("thermal ") + axis_name_of(axis)));
-      r.thermal_conductivity_W_mK[axis] = c.conductivity;
-      record("thermal", axis, c.solve, c.setup_seconds, c.solve_seconds, c.bytes, c.unknowns, c.levels.size());
-    }
+    connected_porosity(image, o, grid, pore, axis, r);
+    if (wants(o, Property::permeability)) permeability_along(image, o, grid, pore, axis, r);
+    if (wants(o, Property::formation_factor)) formation_factor_along(image, o, grid, phases, axis, r);
+    if (wants(o, Property::thermal)) thermal_along(o, grid, phases, axis, r);
   }
-  if (wants_elastic) r.elastic = elastic_moduli(image, o, is_pore_label, labels_used, phase_of, grid, r);
+  if (wants(o, Property::elastic))
+    r.elastic = elastic_moduli(image, o, is_pore_label, phases.labels_used, phases.phase_of, grid, r);
   if (o.keep_fields) r.labels = image.labels;
   return r;
 }

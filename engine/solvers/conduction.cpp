@@ -62,40 +62,14 @@ class ConductionOperator final : public GridOperator {
 
 const char* axis_letter(int axis) { return axis == 0 ? "x" : axis == 1 ? "y" : "z"; }
 
-}  // namespace
-
-ConductionResult solve_conduction(const ConductionProblem& problem, int axis, Boundary boundary,
-                                  const SolveControl& control, const MultigridOptions& multigrid,
-                                  bool keep_potential) {
-  const auto setup_start = Clock::now();
-  const VoxelGrid& in = problem.grid;
-  if (in.voxels() >= kNone) throw InputError("conduction: an image of 2^32 voxels or more is too large for one solve");
-  VoxelGrid grid = in;
-  const bool periodic = boundary == Boundary::periodic;
-  grid.periodic = {periodic, periodic, periodic};
-  const std::size_t phases = problem.conductivity.size();
-  std::vector<std::uint8_t> conducts(grid.voxels());
-  for_blocks(grid.voxels(), [&](std::size_t b, std::size_t e) {
-    for (std::size_t v = b; v < e; ++v) conducts[v] = problem.conductivity.at(problem.phase[v]) > 0.0;
-  });
-  const VoxelClusters clusters = find_clusters(grid, conducts);
-  std::vector<std::uint8_t>().swap(conducts);
-
-  ConductionResult result;
-  result.axis = axis;
-  ConductionOperator op;
-  op.dims = {static_cast<std::int32_t>(grid.dims[0]), static_cast<std::int32_t>(grid.dims[1]),
-             static_cast<std::int32_t>(grid.dims[2])};
-  op.phases = phases;
-  op.table.resize(phases * phases);
-  for (std::size_t p = 0; p < phases; ++p)
-    for (std::size_t q = 0; q < phases; ++q)
-      op.table[p * phases + q] = face_conductance(problem.conductivity[p], problem.conductivity[q]);
-
-  // Unknowns: voxels of spanning clusters, in voxel order.
-  Buffer<std::uint32_t> unknown(grid.voxels(), kNone);
+// Unknowns: voxels of spanning clusters, in voxel order (unknown[v], kNone for the others). With
+// periodic boundaries the first voxel of each kept cluster is pinned, psi = 0 there.
+std::vector<std::uint8_t> number_unknowns(const VoxelClusters& clusters, int axis, bool periodic,
+                                          std::uint64_t voxels, ConductionOperator& op,
+                                          Buffer<std::uint32_t>& unknown, ConductionResult& result) {
+  unknown.assign(voxels, kNone);
   std::uint64_t excluded = 0;
-  for (std::uint64_t v = 0; v < grid.voxels(); ++v) {
+  for (std::uint64_t v = 0; v < voxels; ++v) {
     const std::uint32_t c = clusters.label[v];
     if (c == 0) continue;
     if (!clusters.spans[c - 1][axis]) {
@@ -106,15 +80,13 @@ ConductionResult solve_conduction(const ConductionProblem& problem, int axis, Bo
     op.voxel.push_back(static_cast<std::uint32_t>(v));
   }
   const std::size_t n = op.voxel.size();
-  const double all = static_cast<double>(grid.voxels());
+  const double all = static_cast<double>(voxels);
   result.unknowns = n;
   result.conducting_fraction = static_cast<double>(n) / all;
   result.excluded_fraction = static_cast<double>(excluded) / all;
   if (n == 0)
     throw InputError(std::string("conduction: nothing conducts from face to face along ") + axis_letter(axis) +
                      " (no connected path of conducting voxels" + (periodic ? " around the periodic image" : "") + ")");
-
-  // Pinned voxels (periodic): the first of each kept cluster, psi = 0 there.
   std::vector<std::uint8_t> pinned(n, 0);
   if (periodic) {
     std::vector<std::uint8_t> seen(clusters.size.size(), 0);
@@ -123,11 +95,19 @@ ConductionResult solve_conduction(const ConductionProblem& problem, int axis, Bo
       if (!seen[c]) pinned[i] = seen[c] = 1;
     }
   }
+  return pinned;
+}
 
+// The stencils (face conductances, harmonic by phase pair) and the right-hand side: the unit
+// potential drop between the Dirichlet faces (walls), or the unit mean gradient (periodic).
+void assemble(const ConductionProblem& problem, const VoxelGrid& grid, int axis, bool periodic,
+              const Buffer<std::uint32_t>& unknown, const std::vector<std::uint8_t>& pinned, ConductionOperator& op,
+              Buffer<double>& rhs) {
+  const std::size_t n = op.voxel.size(), phases = op.phases;
   op.phase.resize(n);
   op.diag.assign(n, 0.0);
   for (auto& a : op.nb) a.assign(n, kNone);
-  Buffer<double> rhs(n, 0.0);
+  rhs.assign(n, 0.0);
   const std::array<std::uint64_t, 3> stride{1, grid.dims[0], std::uint64_t{grid.dims[0]} * grid.dims[1]};
   for_blocks(n, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) op.phase[i] = problem.phase[op.voxel[i]];
@@ -165,21 +145,17 @@ ConductionResult solve_conduction(const ConductionProblem& problem, int axis, Bo
       op.diag[i] = 1.0;
       rhs[i] = 0.0;
     }
+}
 
-  const AggregationMultigrid mg(op, multigrid);
-  result.levels = mg.levels();
-  result.setup_seconds = seconds_since(setup_start);
-  Buffer<double> x(n, 0.0);
-  const auto solve_start = Clock::now();
-  result.solve = flexible_cg([&](std::span<const double> a, std::span<double> y) { op.apply(a, y); },
-                             [&](std::span<const double> r, std::span<double> z) { mg.apply(r, z); }, rhs, x, control);
-  result.solve_seconds = seconds_since(solve_start);
-  result.bytes = op.bytes() + mg.bytes() + n * 8 * 6;
-
-  // Currents from the solution, each face once (towards +d), summed in voxel order. The pinned
-  // voxels lost their couplings in the operator's lists, not in the voxel map used here; their
-  // potential is 0 in x.
-  const double volume = all;
+// Currents from the solution, each face once (towards +d), summed in voxel order. The pinned
+// voxels lost their couplings in the operator's lists, not in the voxel map used here; their
+// potential is 0 in x.
+void currents(const ConductionProblem& problem, const VoxelGrid& grid, int axis, bool periodic,
+              const Buffer<std::uint32_t>& unknown, const ConductionOperator& op, std::span<const double> x,
+              ConductionResult& result) {
+  const std::size_t n = op.voxel.size();
+  const std::array<std::uint64_t, 3> stride{1, grid.dims[0], std::uint64_t{grid.dims[0]} * grid.dims[1]};
+  const double volume = static_cast<double>(grid.voxels());
   for (int d = 0; d < 3; ++d) {
     if (!periodic && d != axis) continue;
     const double unit = d == axis ? 1.0 : 0.0;
@@ -197,6 +173,53 @@ ConductionResult solve_conduction(const ConductionProblem& problem, int axis, Bo
     result.current[d] = periodic ? sum / volume : sum * grid.dims[d] * grid.dims[d] / volume;
   }
   result.conductivity = result.current[axis];
+}
+
+}  // namespace
+
+ConductionResult solve_conduction(const ConductionProblem& problem, int axis, Boundary boundary,
+                                  const SolveControl& control, const MultigridOptions& multigrid,
+                                  bool keep_potential) {
+  const auto setup_start = Clock::now();
+  const VoxelGrid& in = problem.grid;
+  if (in.voxels() >= kNone) throw InputError("conduction: an image of 2^32 voxels or more is too large for one solve");
+  VoxelGrid grid = in;
+  const bool periodic = boundary == Boundary::periodic;
+  grid.periodic = {periodic, periodic, periodic};
+  const std::size_t phases = problem.conductivity.size();
+  std::vector<std::uint8_t> conducts(grid.voxels());
+  for_blocks(grid.voxels(), [&](std::size_t b, std::size_t e) {
+    for (std::size_t v = b; v < e; ++v) conducts[v] = problem.conductivity.at(problem.phase[v]) > 0.0;
+  });
+  const VoxelClusters clusters = find_clusters(grid, conducts);
+  std::vector<std::uint8_t>().swap(conducts);
+
+  ConductionResult result;
+  result.axis = axis;
+  ConductionOperator op;
+  op.dims = {static_cast<std::int32_t>(grid.dims[0]), static_cast<std::int32_t>(grid.dims[1]),
+             static_cast<std::int32_t>(grid.dims[2])};
+  op.phases = phases;
+  op.table.resize(phases * phases);
+  for (std::size_t p = 0; p < phases; ++p)
+    for (std::size_t q = 0; q < phases; ++q)
+      op.table[p * phases + q] = face_conductance(problem.conductivity[p], problem.conductivity[q]);
+  Buffer<std::uint32_t> unknown;
+  const std::vector<std::uint8_t> pinned = number_unknowns(clusters, axis, periodic, grid.voxels(), op, unknown, result);
+  const std::size_t n = op.voxel.size();
+  Buffer<double> rhs;
+  assemble(problem, grid, axis, periodic, unknown, pinned, op, rhs);
+
+  const AggregationMultigrid mg(op, multigrid);
+  result.levels = mg.levels();
+  result.setup_seconds = seconds_since(setup_start);
+  Buffer<double> x(n, 0.0);
+  const auto solve_start = Clock::now();
+  result.solve = flexible_cg([&](std::span<const double> a, std::span<double> y) { op.apply(a, y); },
+                             [&](std::span<const double> r, std::span<double> z) { mg.apply(r, z); }, rhs, x, control);
+  result.solve_seconds = seconds_since(solve_start);
+  result.bytes = op.bytes() + mg.bytes() + n * 8 * 6;
+  currents(problem, grid, axis, periodic, unknown, op, x, result);
   if (keep_potential) {
     result.potential.assign(grid.voxels(), std::numeric_limits<double>::quiet_NaN());
     for (std::size_t i = 0; i < n; ++i) result.potential[op.voxel[i]] = x[i];

@@ -832,6 +832,120 @@ struct BatchInputs {
   int field_case;
 };
 
+// f = -K (E x) for the affine field in unwrapped coordinates. A row of K sums to zero over the
+// neighbours (a rigid translation strains nothing), so f_p = -sum_d B_d E d: a function of the
+// node's stencil alone, tabulated once per stencil and case.
+std::vector<std::array<double, 18>> load_per_stencil(const Level& top) {
+  std::vector<std::array<double, 18>> load(top.stencils.size());
+  for (std::size_t st = 0; st < top.stencils.size(); ++st) {
+    load[st].fill(0.0);
+    for (int lc = 0; lc < 6; ++lc) {
+      for (int o = 0; o < 27; ++o) {
+        const std::array<double, 3> ua = affine(unit_case(lc), o % 3 - 1, o / 3 % 3 - 1, o / 9 - 1);
+        const double* blk = top.stencils[st].data() + 9 * o;
+        for (int r = 0; r < 3; ++r) load[st][3 * lc + r] -= blk[3 * r] * ua[0] + blk[3 * r + 1] * ua[1] + blk[3 * r + 2] * ua[2];
+      }
+    }
+  }
+  return load;
+}
+
+// Mean stress of each case of the batch: the sum over the elements of C (E + B_centre u~) / V,
+// all six components of every case from one pass (fixed blocks summed in order: reproducible);
+// they are the stiffness columns first .. first + count - 1.
+template <int C>
+void mean_stress(const BatchInputs& in, std::span<const double> u, int first, int count, ElasticResult& result) {
+  constexpr int W = 3 * C;
+  const Level& top = in.top;
+  const auto& element = in.element;
+  const auto& c_of = in.c_of;
+  const std::uint64_t voxels = in.voxels;
+  const std::array<double, 6 * 24> bc = centre_b();
+  constexpr std::size_t kBlock = kVectorBlock;
+  const std::size_t blocks = (voxels + kBlock - 1) / kBlock;
+  std::vector<std::array<double, 6 * C>> partial(blocks);
+  for_blocks(voxels, [&](std::size_t b, std::size_t end) {
+    std::array<double, 6 * C> acc{};
+    for (std::size_t v = b; v < end; ++v) {
+      if (!element[v]) continue;
+      const Coord Cc{static_cast<std::int64_t>(v % top.cells[0]), static_cast<std::int64_t>((v / top.cells[0]) % top.cells[1]),
+                     static_cast<std::int64_t>(v / (top.cells[0] * top.cells[1]))};
+      std::array<std::size_t, 8> node{};
+      for (int l = 0; l < 8; ++l) {
+        Coord q{Cc[0] + (l & 1), Cc[1] + ((l >> 1) & 1), Cc[2] + ((l >> 2) & 1)};
+        top.wrap(q, top.nodes);
+        node[l] = top.node_index(q);
+      }
+      const std::array<double, 36>& cm = c_of[element[v]];
+      for (int lc = 0; lc < count; ++lc) {
+        std::array<double, 6> strain = unit_case(first + lc);
+        for (int l = 0; l < 8; ++l)
+          for (int s6 = 0; s6 < 6; ++s6)
+            for (int comp = 0; comp < 3; ++comp) strain[s6] += bc[s6 * 24 + 3 * l + comp] * u[W * node[l] + C * comp + lc];
+        for (int k = 0; k < 6; ++k) {
+          double sk = 0.0;
+          for (int s6 = 0; s6 < 6; ++s6) sk += cm[k * 6 + s6] * strain[s6];
+          acc[6 * lc + k] += sk;
+        }
+      }
+    }
+    partial[b / kBlock] = acc;
+  });
+  std::array<double, 6 * C> total{};
+  for (const auto& p : partial)
+    for (int k = 0; k < 6 * C; ++k) total[k] += p[k];
+  for (int lc = 0; lc < count; ++lc)
+    for (int k = 0; k < 6; ++k) result.stiffness[k][first + lc] = total[6 * lc + k] / static_cast<double>(voxels);
+}
+
+// The stress and displacement fields of load case fc of the batch, per voxel (float).
+template <int C>
+void keep_case_fields(const BatchInputs& in, std::span<const double> u, int fc, ElasticResult& result) {
+  constexpr int W = 3 * C;
+  const Level& top = in.top;
+  const auto& element = in.element;
+  const auto& c_of = in.c_of;
+  const std::uint64_t voxels = in.voxels;
+  const std::array<double, 6 * 24> bc = centre_b();
+  result.stress.assign(6 * voxels, 0.0f);
+  const std::array<double, 6> e = unit_case(in.field_case);
+  for_blocks(voxels, [&](std::size_t b, std::size_t end) {
+    for (std::size_t v = b; v < end; ++v) {
+      if (!element[v]) continue;
+      const Coord Cc{static_cast<std::int64_t>(v % top.cells[0]), static_cast<std::int64_t>((v / top.cells[0]) % top.cells[1]),
+                     static_cast<std::int64_t>(v / (top.cells[0] * top.cells[1]))};
+      std::array<double, 6> strain = e;
+      for (int l = 0; l < 8; ++l) {
+        Coord q{Cc[0] + (l & 1), Cc[1] + ((l >> 1) & 1), Cc[2] + ((l >> 2) & 1)};
+        top.wrap(q, top.nodes);
+        const std::size_t j = top.node_index(q);
+        for (int s6 = 0; s6 < 6; ++s6)
+          for (int comp = 0; comp < 3; ++comp) strain[s6] += bc[s6 * 24 + 3 * l + comp] * u[W * j + C * comp + fc];
+      }
+      const std::array<double, 36>& cm = c_of[element[v]];
+      for (int k = 0; k < 6; ++k) {
+        double sk = 0.0;
+        for (int s6 = 0; s6 < 6; ++s6) sk += cm[k * 6 + s6] * strain[s6];
+        result.stress[6 * v + k] = static_cast<float>(sk);
+      }
+    }
+  });
+  result.displacement.assign(3 * voxels, 0.0f);
+  for_blocks(voxels, [&](std::size_t b, std::size_t end) {
+    for (std::size_t v = b; v < end; ++v) {
+      const Coord Cc{static_cast<std::int64_t>(v % top.cells[0]), static_cast<std::int64_t>((v / top.cells[0]) % top.cells[1]),
+                     static_cast<std::int64_t>(v / (top.cells[0] * top.cells[1]))};
+      for (int l = 0; l < 8; ++l) {
+        Coord q{Cc[0] + (l & 1), Cc[1] + ((l >> 1) & 1), Cc[2] + ((l >> 2) & 1)};
+        top.wrap(q, top.nodes);
+        const std::size_t j = top.node_index(q);
+        for (int comp = 0; comp < 3; ++comp)
+          result.displacement[3 * v + comp] += static_cast<float>(u[W * j + C * comp + fc] / 8.0);
+      }
+    }
+  });
+}
+
 // The six load cases in batches of C solved together; fills the stiffness columns (and the
 // fields). Returns the memory the batches' vectors take.
 template <int C>
@@ -839,12 +953,9 @@ std::size_t solve_cases(const BatchInputs& in, ElasticResult& result) {
   constexpr int W = 3 * C;
   const Hierarchy& h = in.h;
   const Level& top = in.top;
-  const auto& element = in.element;
-  const auto& c_of = in.c_of;
   const bool periodic = in.periodic;
   const auto& piece = in.piece;
   const std::size_t pieces = in.pieces;
-  const std::uint64_t voxels = in.voxels;
   const std::size_t n3 = 3 * top.node_count();
   auto remove_translations = [&](std::span<double> x) {
     if (!periodic) return;
@@ -865,125 +976,263 @@ std::size_t solve_cases(const BatchInputs& in, ElasticResult& result) {
     });
   };
   const Hierarchy::Work<C> work(h);
-  const std::array<double, 6 * 24> bc = centre_b();
   Buffer<double> rhs(n3 * C), u(n3 * C);
-  // f = -K (E x) for the affine field in unwrapped coordinates. A row of K sums to zero over the
-  // neighbours (a rigid translation strains nothing), so f_p = -sum_d B_d E d: a function of the
-  // node's stencil alone, tabulated once per stencil and case.
-  std::vector<std::array<double, 18>> load(top.stencils.size());
-  for (std::size_t st = 0; st < top.stencils.size(); ++st) {
-    load[st].fill(0.0);
-    for (int lc = 0; lc < 6; ++lc) {
-      for (int o = 0; o < 27; ++o) {
-        const std::array<double, 3> ua = affine(unit_case(lc), o % 3 - 1, o / 3 % 3 - 1, o / 9 - 1);
-        const double* blk = top.stencils[st].data() + 9 * o;
-        for (int r = 0; r < 3; ++r) load[st][3 * lc + r] -= blk[3 * r] * ua[0] + blk[3 * r + 1] * ua[1] + blk[3 * r + 2] * ua[2];
-      }
-    }
-  }
+  const std::vector<std::array<double, 18>> load = load_per_stencil(top);
   std::size_t bytes = work.bytes() + n3 * C * 8 * 6;  // and the solve's x, b, r, z, p, q
   for (int first = 0; first < 6; first += C) {
-  const int count = std::min(C, 6 - first);
-  for_blocks(top.node_count(), [&](std::size_t b, std::size_t end) {
-    for (std::size_t i = b; i < end; ++i) {
-      double* f = rhs.data() + W * i;
-      std::fill(f, f + W, 0.0);
-      if (!top.active[i]) continue;
-      const std::array<double, 18>& g = load[top.stencil_of[i]];
-      for (int lc = 0; lc < count; ++lc)  // lanes beyond `count` stay 0: no load, no motion
-        for (int r = 0; r < 3; ++r) f[C * r + lc] = g[3 * (first + lc) + r];
-    }
-  });
-  remove_translations(rhs);
-  const std::array<SolveReport, C> reports = block_fcg<C>(
-      [&](std::span<const double> x, std::span<double> y) { apply<C>(top, x, y); },
-      [&](std::span<const double> r, std::span<double> z) {
-        h.cycle<C>(0, r, z, work);
-        remove_translations(z);
-      },
-      rhs, u, in.control);
-  for (int lc = 0; lc < count; ++lc) result.solves[first + lc] = reports[lc];
-  // Mean stress of each case: the sum over the elements of C (E + B_centre u~) / V, all six
-  // components of every case from one pass (fixed blocks summed in order: reproducible).
-  {
-    constexpr std::size_t kBlock = kVectorBlock;
-    const std::size_t blocks = (voxels + kBlock - 1) / kBlock;
-    std::vector<std::array<double, 6 * C>> partial(blocks);
-    for_blocks(voxels, [&](std::size_t b, std::size_t end) {
-      std::array<double, 6 * C> acc{};
-      for (std::size_t v = b; v < end; ++v) {
-        if (!element[v]) continue;
-        const Coord Cc{static_cast<std::int64_t>(v % top.cells[0]), static_cast<std::int64_t>((v / top.cells[0]) % top.cells[1]),
-                       static_cast<std::int64_t>(v / (top.cells[0] * top.cells[1]))};
-        std::array<std::size_t, 8> node{};
-        for (int l = 0; l < 8; ++l) {
-          Coord q{Cc[0] + (l & 1), Cc[1] + ((l >> 1) & 1), Cc[2] + ((l >> 2) & 1)};
-          top.wrap(q, top.nodes);
-          node[l] = top.node_index(q);
-        }
-        const std::array<double, 36>& cm = c_of[element[v]];
-        for (int lc = 0; lc < count; ++lc) {
-          std::array<double, 6> strain = unit_case(first + lc);
-          for (int l = 0; l < 8; ++l)
-            for (int s6 = 0; s6 < 6; ++s6)
-              for (int comp = 0; comp < 3; ++comp) strain[s6] += bc[s6 * 24 + 3 * l + comp] * u[W * node[l] + C * comp + lc];
-          for (int k = 0; k < 6; ++k) {
-            double sk = 0.0;
-            for (int s6 = 0; s6 < 6; ++s6) sk += cm[k * 6 + s6] * strain[s6];
-            acc[6 * lc + k] += sk;
-          }
-        }
-      }
-      partial[b / kBlock] = acc;
-    });
-    std::array<double, 6 * C> total{};
-    for (const auto& p : partial)
-      for (int k = 0; k < 6 * C; ++k) total[k] += p[k];
-    for (int lc = 0; lc < count; ++lc)
-      for (int k = 0; k < 6; ++k) result.stiffness[k][first + lc] = total[6 * lc + k] / static_cast<double>(voxels);
-  }
-  const int fc = in.field_case - first;
-  if (in.keep_fields && fc >= 0 && fc < count) {
-    result.stress.assign(6 * voxels, 0.0f);
-    const std::array<double, 6> e = unit_case(in.field_case);
-    for_blocks(voxels, [&](std::size_t b, std::size_t end) {
-      for (std::size_t v = b; v < end; ++v) {
-        if (!element[v]) continue;
-        const Coord Cc{static_cast<std::int64_t>(v % top.cells[0]), static_cast<std::int64_t>((v / top.cells[0]) % top.cells[1]),
-                       static_cast<std::int64_t>(v / (top.cells[0] * top.cells[1]))};
-        std::array<double, 6> strain = e;
-        for (int l = 0; l < 8; ++l) {
-          Coord q{Cc[0] + (l & 1), Cc[1] + ((l >> 1) & 1), Cc[2] + ((l >> 2) & 1)};
-          top.wrap(q, top.nodes);
-          const std::size_t j = top.node_index(q);
-          for (int s6 = 0; s6 < 6; ++s6)
-            for (int comp = 0; comp < 3; ++comp) strain[s6] += bc[s6 * 24 + 3 * l + comp] * u[W * j + C * comp + fc];
-        }
-        const std::array<double, 36>& cm = c_of[element[v]];
-        for (int k = 0; k < 6; ++k) {
-          double sk = 0.0;
-          for (int s6 = 0; s6 < 6; ++s6) sk += cm[k * 6 + s6] * strain[s6];
-          result.stress[6 * v + k] = static_cast<float>(sk);
-        }
+    const int count = std::min(C, 6 - first);
+    for_blocks(top.node_count(), [&](std::size_t b, std::size_t end) {
+      for (std::size_t i = b; i < end; ++i) {
+        double* f = rhs.data() + W * i;
+        std::fill(f, f + W, 0.0);
+        if (!top.active[i]) continue;
+        const std::array<double, 18>& g = load[top.stencil_of[i]];
+        for (int lc = 0; lc < count; ++lc)  // lanes beyond `count` stay 0: no load, no motion
+          for (int r = 0; r < 3; ++r) f[C * r + lc] = g[3 * (first + lc) + r];
       }
     });
-    result.displacement.assign(3 * voxels, 0.0f);
-    for_blocks(voxels, [&](std::size_t b, std::size_t end) {
-      for (std::size_t v = b; v < end; ++v) {
-        const Coord Cc{static_cast<std::int64_t>(v % top.cells[0]), static_cast<std::int64_t>((v / top.cells[0]) % top.cells[1]),
-                       static_cast<std::int64_t>(v / (top.cells[0] * top.cells[1]))};
-        for (int l = 0; l < 8; ++l) {
-          Coord q{Cc[0] + (l & 1), Cc[1] + ((l >> 1) & 1), Cc[2] + ((l >> 2) & 1)};
-          top.wrap(q, top.nodes);
-          const std::size_t j = top.node_index(q);
-          for (int comp = 0; comp < 3; ++comp)
-            result.displacement[3 * v + comp] += static_cast<float>(u[W * j + C * comp + fc] / 8.0);
-        }
-      }
-    });
-  }
+    remove_translations(rhs);
+    const std::array<SolveReport, C> reports = block_fcg<C>(
+        [&](std::span<const double> x, std::span<double> y) { apply<C>(top, x, y); },
+        [&](std::span<const double> r, std::span<double> z) {
+          h.cycle<C>(0, r, z, work);
+          remove_translations(z);
+        },
+        rhs, u, in.control);
+    for (int lc = 0; lc < count; ++lc) result.solves[first + lc] = reports[lc];
+    mean_stress<C>(in, u, first, count, result);
+    const int fc = in.field_case - first;
+    if (in.keep_fields && fc >= 0 && fc < count) keep_case_fields<C>(in, u, fc, result);
   }
   return bytes;
+}
+
+// Level 0: each node's stencil (the 27 3x3 blocks its elements give it), one per distinct set of
+// the eight surrounding elements' phases, and whether the node is an unknown.
+std::unique_ptr<Level> fine_level(const VoxelGrid& grid, const std::vector<std::uint8_t>& element,
+                                  const std::vector<Mat24>& unit, bool periodic) {
+  auto lv = std::make_unique<Level>();
+  lv->periodic = periodic;
+  lv->cells = {grid.dims[0], grid.dims[1], grid.dims[2]};
+  lv->nodes = lv->cells;
+  if (!periodic)
+    for (auto& d : lv->nodes) d += 1;
+  const std::size_t n = lv->node_count();
+  lv->active.assign(n, 0);
+  lv->stencil_of.assign(n, 0);
+  std::unordered_map<std::uint32_t, std::uint32_t> ids;
+  Buffer<std::uint32_t> key_of(n);
+  for_blocks(n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      const Coord p = lv->node_coord(i);
+      std::uint32_t key = 0;
+      for (int l = 0; l < 8; ++l) {
+        Coord c{p[0] - (l & 1), p[1] - ((l >> 1) & 1), p[2] - ((l >> 2) & 1)};
+        if (!lv->wrap(c, lv->cells)) continue;
+        key |= std::uint32_t{element[lv->cell_index(c)]} << (4 * l);
+      }
+      const bool boundary_node = !periodic && (p[0] == 0 || p[1] == 0 || p[2] == 0 || p[0] + 1 == lv->nodes[0] ||
+                                               p[1] + 1 == lv->nodes[1] || p[2] + 1 == lv->nodes[2]);
+      key_of[i] = key;
+      lv->active[i] = key != 0 && !boundary_node;
+    }
+  });
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!lv->active[i]) continue;
+    auto [it, fresh] = ids.emplace(key_of[i], static_cast<std::uint32_t>(lv->stencils.size()));
+    if (fresh) {
+      std::array<double, 243> s{};
+      for (int l = 0; l < 8; ++l) {  // the element of which this node is local node l
+        const std::uint32_t ph = (key_of[i] >> (4 * l)) & 15u;
+        if (!ph) continue;
+        const Mat24& k = unit[ph];
+        const int a = l & 1, b = (l >> 1) & 1, c = (l >> 2) & 1;
+        for (int l2 = 0; l2 < 8; ++l2) {
+          const int dx = (l2 & 1) - a, dy = ((l2 >> 1) & 1) - b, dz = ((l2 >> 2) & 1) - c;
+          const int o = (dx + 1) + 3 * (dy + 1) + 9 * (dz + 1);
+          for (int r = 0; r < 3; ++r)
+            for (int t = 0; t < 3; ++t) s[9 * o + 3 * r + t] += k[(3 * l + r) * 24 + 3 * l2 + t];
+        }
+      }
+      lv->stencils.push_back(s);
+    }
+    lv->stencil_of[i] = it->second;
+  }
+  return lv;
+}
+
+// The children of coarse cell C along each axis: 2C and 2C + 1, or only 2C in a short last cell.
+std::array<bool, 3> short_last_cells(const Level& c, const Coord& C) {
+  std::array<bool, 3> sh{};
+  for (int a = 0; a < 3; ++a) sh[a] = c.short_last[a] && C[a] == c.cells[a] - 1;
+  return sh;
+}
+
+// The coarse element matrices (Galerkin products of their children's): level 1's by the eight
+// children's phases, coarser ones' one per used cell.
+void coarse_matrices(const Level& f, std::size_t l, const std::vector<std::uint8_t>& element,
+                     const std::vector<Mat24>& unit, Level* c) {
+  auto short_of = [&](const Coord& C) { return short_last_cells(*c, C); };
+  const std::size_t ncell = static_cast<std::size_t>(c->cells[0] * c->cells[1] * c->cells[2]);
+  c->matrix_of.assign(ncell, kVoid);
+  // The children's matrices: level 0's by phase, coarser ones' by index.
+  auto child = [&](const Coord& fc) -> const Mat24* {
+    if (fc[0] >= f.cells[0] || fc[1] >= f.cells[1] || fc[2] >= f.cells[2]) return nullptr;
+    const std::size_t idx = f.cell_index(fc);
+    if (l == 0) return element[idx] ? &unit[element[idx]] : nullptr;
+    return f.matrix_of[idx] == kVoid ? nullptr : &f.matrices[f.matrix_of[idx]];
+  };
+  if (l == 0) {
+    // Level 1: a coarse element is defined by its eight children's phases.
+    std::unordered_map<std::uint64_t, std::uint32_t> ids;
+    for (std::size_t e = 0; e < ncell; ++e) {
+      const Coord C{static_cast<std::int64_t>(e % c->cells[0]), static_cast<std::int64_t>((e / c->cells[0]) % c->cells[1]),
+                    static_cast<std::int64_t>(e / (c->cells[0] * c->cells[1]))};
+      std::uint32_t key = 0;
+      std::array<const Mat24*, 8> kids{};
+      const std::array<bool, 3> sh = short_of(C);
+      for (int o = 0; o < 8; ++o) {
+        bool skip = false;
+        for (int a = 0; a < 3; ++a) skip = skip || (sh[a] && ((o >> a) & 1));
+        if (skip) continue;
+        const Coord fc{2 * C[0] + (o & 1), 2 * C[1] + ((o >> 1) & 1), 2 * C[2] + ((o >> 2) & 1)};
+        kids[o] = child(fc);
+        if (kids[o]) key |= std::uint32_t{element[f.cell_index(fc)]} << (4 * o);
+      }
+      if (key == 0) continue;
+      // Short cells change the geometry: their keys carry it (bits 32 up).
+      const std::uint64_t full = key | (std::uint64_t{sh[0]} << 32) | (std::uint64_t{sh[1]} << 33) | (std::uint64_t{sh[2]} << 34);
+      auto [it, fresh] = ids.emplace(full, static_cast<std::uint32_t>(c->matrices.size()));
+      if (fresh) c->matrices.push_back(galerkin(kids, sh));
+      c->matrix_of[e] = it->second;
+    }
+  } else {
+    std::vector<std::uint8_t> used(ncell, 0);
+    Buffer<std::uint32_t> index(ncell, kVoid);
+    std::size_t count = 0;
+    for (std::size_t e = 0; e < ncell; ++e) {
+      const Coord C{static_cast<std::int64_t>(e % c->cells[0]), static_cast<std::int64_t>((e / c->cells[0]) % c->cells[1]),
+                    static_cast<std::int64_t>(e / (c->cells[0] * c->cells[1]))};
+      const std::array<bool, 3> sh = short_of(C);
+      for (int o = 0; o < 8 && !used[e]; ++o) {
+        bool skip = false;
+        for (int a = 0; a < 3; ++a) skip = skip || (sh[a] && ((o >> a) & 1));
+        if (!skip) used[e] = child({2 * C[0] + (o & 1), 2 * C[1] + ((o >> 1) & 1), 2 * C[2] + ((o >> 2) & 1)}) != nullptr;
+      }
+      if (used[e]) index[e] = static_cast<std::uint32_t>(count++);
+    }
+    c->matrices.resize(count);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ncell, 64), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t e = r.begin(); e != r.end(); ++e) {
+        if (!used[e]) continue;
+        const Coord C{static_cast<std::int64_t>(e % c->cells[0]),
+                      static_cast<std::int64_t>((e / c->cells[0]) % c->cells[1]),
+                      static_cast<std::int64_t>(e / (c->cells[0] * c->cells[1]))};
+        std::array<const Mat24*, 8> kids{};
+        const std::array<bool, 3> sh = short_of(C);
+        for (int o = 0; o < 8; ++o) {
+          bool skip = false;
+          for (int a = 0; a < 3; ++a) skip = skip || (sh[a] && ((o >> a) & 1));
+          if (!skip) kids[o] = child({2 * C[0] + (o & 1), 2 * C[1] + ((o >> 1) & 1), 2 * C[2] + ((o >> 2) & 1)});
+        }
+        c->matrices[index[e]] = galerkin(kids, sh);
+      }
+    });
+    c->matrix_of = std::move(index);
+  }
+}
+
+// A coarse node takes part when a non-void element touches it and it is not on a kinematic
+// boundary; and the node-by-node view the element-form apply reads.
+void coarse_nodes(bool periodic, Level* c) {
+  // A coarse node takes part when a non-void element touches it and it is not on a kinematic boundary.
+  const std::size_t nn = c->node_count();
+  c->active.assign(nn, 0);
+  for_blocks(nn, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      const Coord p = c->node_coord(i);
+      if (!periodic && (p[0] == 0 || p[1] == 0 || p[2] == 0 || p[0] + 1 == c->nodes[0] || p[1] + 1 == c->nodes[1] ||
+                        p[2] + 1 == c->nodes[2]))
+        continue;
+      for (int k = 0; k < 8 && !c->active[i]; ++k) {
+        Coord cc{p[0] - (k & 1), p[1] - ((k >> 1) & 1), p[2] - ((k >> 2) & 1)};
+        if (c->wrap(cc, c->cells) && c->matrix_of[c->cell_index(cc)] != kVoid) c->active[i] = 1;
+      }
+    }
+  });
+  // The node-by-node view the element-form apply reads.
+  c->node_matrix.resize(nn);
+  c->node_neighbours.resize(nn);
+  for_blocks(nn, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      const Coord p = c->node_coord(i);
+      for (int local = 0; local < 8; ++local) {
+        c->node_matrix[i][local] = nullptr;
+        Coord cc{p[0] - (local & 1), p[1] - ((local >> 1) & 1), p[2] - ((local >> 2) & 1)};
+        if (!c->wrap(cc, c->cells)) continue;
+        const std::uint32_t m = c->matrix_of[c->cell_index(cc)];
+        if (m == kVoid) continue;
+        c->node_matrix[i][local] = c->matrices[m].data();
+        for (int l2 = 0; l2 < 8; ++l2) {
+          Coord q{cc[0] + (l2 & 1), cc[1] + ((l2 >> 1) & 1), cc[2] + ((l2 >> 2) & 1)};
+          c->wrap(q, c->nodes);
+          c->node_neighbours[i][local][l2] = static_cast<std::uint32_t>(c->node_index(q));
+        }
+      }
+    }
+  });
+}
+
+// The level below f (halved; a short last cell where a size is odd).
+std::unique_ptr<Level> coarse_level(const Level& f, std::size_t l, const std::vector<std::uint8_t>& element,
+                                    const std::vector<Mat24>& unit, bool periodic) {
+  auto c = std::make_unique<Level>();
+  c->periodic = periodic;
+  for (int a = 0; a < 3; ++a) {
+    c->cells[a] = (f.cells[a] + 1) / 2;
+    c->short_last[a] = f.cells[a] % 2 == 1;
+  }
+  c->nodes = c->cells;
+  if (!periodic)
+    for (auto& d : c->nodes) d += 1;
+  coarse_matrices(f, l, element, unit, c.get());
+  coarse_nodes(periodic, c.get());
+  return c;
+}
+
+// Rigid translations of each connected piece (periodic): removed from the preconditioned
+// residual, so the iterates stay orthogonal to the null space. piece[node]: its piece, kVoid off.
+std::size_t rigid_pieces(const Level& top, const std::vector<std::uint8_t>& element, std::uint64_t voxels,
+                         Buffer<std::uint32_t>& piece) {
+  std::size_t pieces = 0;
+  Buffer<std::uint32_t> parent(top.node_count());
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (std::size_t e = 0; e < voxels; ++e) {
+    if (!element[e]) continue;
+    const Coord C{static_cast<std::int64_t>(e % top.cells[0]), static_cast<std::int64_t>((e / top.cells[0]) % top.cells[1]),
+                  static_cast<std::int64_t>(e / (top.cells[0] * top.cells[1]))};
+    std::uint32_t first = kVoid;
+    for (int l = 0; l < 8; ++l) {
+      Coord q{C[0] + (l & 1), C[1] + ((l >> 1) & 1), C[2] + ((l >> 2) & 1)};
+      top.wrap(q, top.nodes);
+      const auto j = static_cast<std::uint32_t>(top.node_index(q));
+      if (first == kVoid) first = j;
+      const std::uint32_t a = find(first), b = find(j);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  }
+  Buffer<std::uint32_t> id(top.node_count(), kVoid);
+  for (std::size_t i = 0; i < top.node_count(); ++i) {
+    if (!top.active[i]) continue;
+    const std::uint32_t r = find(static_cast<std::uint32_t>(i));
+    if (id[r] == kVoid) id[r] = static_cast<std::uint32_t>(pieces++);
+    piece[i] = id[r];
+  }
+  return pieces;
 }
 
 }  // namespace
@@ -1098,57 +1347,7 @@ ElasticResult solve_elasticity(const VoxelGrid& grid, const std::vector<std::uin
   }
 
   Hierarchy h;
-  // Level 0: the stencils.
-  {
-    auto lv = std::make_unique<Level>();
-    lv->periodic = periodic;
-    lv->cells = {grid.dims[0], grid.dims[1], grid.dims[2]};
-    lv->nodes = lv->cells;
-    if (!periodic)
-      for (auto& d : lv->nodes) d += 1;
-    const std::size_t n = lv->node_count();
-    lv->active.assign(n, 0);
-    lv->stencil_of.assign(n, 0);
-    std::unordered_map<std::uint32_t, std::uint32_t> ids;
-    Buffer<std::uint32_t> key_of(n);
-    for_blocks(n, [&](std::size_t b, std::size_t e) {
-      for (std::size_t i = b; i < e; ++i) {
-        const Coord p = lv->node_coord(i);
-        std::uint32_t key = 0;
-        for (int l = 0; l < 8; ++l) {
-          Coord c{p[0] - (l & 1), p[1] - ((l >> 1) & 1), p[2] - ((l >> 2) & 1)};
-          if (!lv->wrap(c, lv->cells)) continue;
-          key |= std::uint32_t{element[lv->cell_index(c)]} << (4 * l);
-        }
-        const bool boundary_node = !periodic && (p[0] == 0 || p[1] == 0 || p[2] == 0 || p[0] + 1 == lv->nodes[0] ||
-                                                 p[1] + 1 == lv->nodes[1] || p[2] + 1 == lv->nodes[2]);
-        key_of[i] = key;
-        lv->active[i] = key != 0 && !boundary_node;
-      }
-    });
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!lv->active[i]) continue;
-      auto [it, fresh] = ids.emplace(key_of[i], static_cast<std::uint32_t>(lv->stencils.size()));
-      if (fresh) {
-        std::array<double, 243> s{};
-        for (int l = 0; l < 8; ++l) {  // the element of which this node is local node l
-          const std::uint32_t ph = (key_of[i] >> (4 * l)) & 15u;
-          if (!ph) continue;
-          const Mat24& k = unit[ph];
-          const int a = l & 1, b = (l >> 1) & 1, c = (l >> 2) & 1;
-          for (int l2 = 0; l2 < 8; ++l2) {
-            const int dx = (l2 & 1) - a, dy = ((l2 >> 1) & 1) - b, dz = ((l2 >> 2) & 1) - c;
-            const int o = (dx + 1) + 3 * (dy + 1) + 9 * (dz + 1);
-            for (int r = 0; r < 3; ++r)
-              for (int t = 0; t < 3; ++t) s[9 * o + 3 * r + t] += k[(3 * l + r) * 24 + 3 * l2 + t];
-          }
-        }
-        lv->stencils.push_back(s);
-      }
-      lv->stencil_of[i] = it->second;
-    }
-    h.levels.push_back(std::move(lv));
-  }
+  h.levels.push_back(fine_level(grid, element, unit, periodic));
   // Coarser levels: halve while the grid allows (periodic: even sizes), down to a direct solve.
   for (std::size_t l = 0;; ++l) {
     Level& f = *h.levels[l];
@@ -1163,163 +1362,14 @@ ElasticResult solve_elasticity(const VoxelGrid& grid, const std::vector<std::uin
       break;
     }
     h.finish_level(f, false);
-    auto c = std::make_unique<Level>();
-    c->periodic = periodic;
-    for (int a = 0; a < 3; ++a) {
-      c->cells[a] = (f.cells[a] + 1) / 2;
-      c->short_last[a] = f.cells[a] % 2 == 1;
-    }
-    // The children of coarse cell C along each axis: 2C and 2C + 1, or only 2C in a short last cell.
-    auto short_of = [&](const Coord& C) {
-      std::array<bool, 3> sh{};
-      for (int a = 0; a < 3; ++a) sh[a] = c->short_last[a] && C[a] == c->cells[a] - 1;
-      return sh;
-    };
-    c->nodes = c->cells;
-    if (!periodic)
-      for (auto& d : c->nodes) d += 1;
-    const std::size_t ncell = static_cast<std::size_t>(c->cells[0] * c->cells[1] * c->cells[2]);
-    c->matrix_of.assign(ncell, kVoid);
-    // The children's matrices: level 0's by phase, coarser ones' by index.
-    auto child = [&](const Coord& fc) -> const Mat24* {
-      if (fc[0] >= f.cells[0] || fc[1] >= f.cells[1] || fc[2] >= f.cells[2]) return nullptr;
-      const std::size_t idx = f.cell_index(fc);
-      if (l == 0) return element[idx] ? &unit[element[idx]] : nullptr;
-      return f.matrix_of[idx] == kVoid ? nullptr : &f.matrices[f.matrix_of[idx]];
-    };
-    if (l == 0) {
-      // Level 1: a coarse element is defined by its eight children's phases.
-      std::unordered_map<std::uint64_t, std::uint32_t> ids;
-      for (std::size_t e = 0; e < ncell; ++e) {
-        const Coord C{static_cast<std::int64_t>(e % c->cells[0]), static_cast<std::int64_t>((e / c->cells[0]) % c->cells[1]),
-                      static_cast<std::int64_t>(e / (c->cells[0] * c->cells[1]))};
-        std::uint32_t key = 0;
-        std::array<const Mat24*, 8> kids{};
-        const std::array<bool, 3> sh = short_of(C);
-        for (int o = 0; o < 8; ++o) {
-          bool skip = false;
-          for (int a = 0; a < 3; ++a) skip = skip || (sh[a] && ((o >> a) & 1));
-          if (skip) continue;
-          const Coord fc{2 * C[0] + (o & 1), 2 * C[1] + ((o >> 1) & 1), 2 * C[2] + ((o >> 2) & 1)};
-          kids[o] = child(fc);
-          if (kids[o]) key |= std::uint32_t{element[f.cell_index(fc)]} << (4 * o);
-        }
-        if (key == 0) continue;
-        // Short cells change the geometry: their keys carry it (bits 32 up).
-        const std::uint64_t full = key | (std::uint64_t{sh[0]} << 32) | (std::uint64_t{sh[1]} << 33) | (std::uint64_t{sh[2]} << 34);
-        auto [it, fresh] = ids.emplace(full, static_cast<std::uint32_t>(c->matrices.size()));
-        if (fresh) c->matrices.push_back(galerkin(kids, sh));
-        c->matrix_of[e] = it->second;
-      }
-    } else {
-      std::vector<std::uint8_t> used(ncell, 0);
-      Buffer<std::uint32_t> index(ncell, kVoid);
-      std::size_t count = 0;
-      for (std::size_t e = 0; e < ncell; ++e) {
-        const Coord C{static_cast<std::int64_t>(e % c->cells[0]), static_cast<std::int64_t>((e / c->cells[0]) % c->cells[1]),
-                      static_cast<std::int64_t>(e / (c->cells[0] * c->cells[1]))};
-        const std::array<bool, 3> sh = short_of(C);
-        for (int o = 0; o < 8 && !used[e]; ++o) {
-          bool skip = false;
-          for (int a = 0; a < 3; ++a) skip = skip || (sh[a] && ((o >> a) & 1));
-          if (!skip) used[e] = child({2 * C[0] + (o & 1), 2 * C[1] + ((o >> 1) & 1), 2 * C[2] + ((o >> 2) & 1)}) != nullptr;
-        }
-        if (used[e]) index[e] = static_cast<std::uint32_t>(count++);
-      }
-      c->matrices.resize(count);
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ncell, 64), [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t e = r.begin(); e != r.end(); ++e) {
-          if (!used[e]) continue;
-          const Coord C{static_cast<std::int64_t>(e % c->cells[0]),
-                        static_cast<std::int64_t>((e / c->cells[0]) % c->cells[1]),
-                        static_cast<std::int64_t>(e / (c->cells[0] * c->cells[1]))};
-          std::array<const Mat24*, 8> kids{};
-          const std::array<bool, 3> sh = short_of(C);
-          for (int o = 0; o < 8; ++o) {
-            bool skip = false;
-            for (int a = 0; a < 3; ++a) skip = skip || (sh[a] && ((o >> a) & 1));
-            if (!skip) kids[o] = child({2 * C[0] + (o & 1), 2 * C[1] + ((o >> 1) & 1), 2 * C[2] + ((o >> 2) & 1)});
-          }
-          c->matrices[index[e]] = galerkin(kids, sh);
-        }
-      });
-      c->matrix_of = std::move(index);
-    }
-    // A coarse node takes part when a non-void element touches it and it is not on a kinematic boundary.
-    const std::size_t nn = c->node_count();
-    c->active.assign(nn, 0);
-    for_blocks(nn, [&](std::size_t b, std::size_t e) {
-      for (std::size_t i = b; i < e; ++i) {
-        const Coord p = c->node_coord(i);
-        if (!periodic && (p[0] == 0 || p[1] == 0 || p[2] == 0 || p[0] + 1 == c->nodes[0] || p[1] + 1 == c->nodes[1] ||
-                          p[2] + 1 == c->nodes[2]))
-          continue;
-        for (int k = 0; k < 8 && !c->active[i]; ++k) {
-          Coord cc{p[0] - (k & 1), p[1] - ((k >> 1) & 1), p[2] - ((k >> 2) & 1)};
-          if (c->wrap(cc, c->cells) && c->matrix_of[c->cell_index(cc)] != kVoid) c->active[i] = 1;
-        }
-      }
-    });
-    // The node-by-node view the element-form apply reads.
-    c->node_matrix.resize(nn);
-    c->node_neighbours.resize(nn);
-    for_blocks(nn, [&](std::size_t b, std::size_t e) {
-      for (std::size_t i = b; i < e; ++i) {
-        const Coord p = c->node_coord(i);
-        for (int local = 0; local < 8; ++local) {
-          c->node_matrix[i][local] = nullptr;
-          Coord cc{p[0] - (local & 1), p[1] - ((local >> 1) & 1), p[2] - ((local >> 2) & 1)};
-          if (!c->wrap(cc, c->cells)) continue;
-          const std::uint32_t m = c->matrix_of[c->cell_index(cc)];
-          if (m == kVoid) continue;
-          c->node_matrix[i][local] = c->matrices[m].data();
-          for (int l2 = 0; l2 < 8; ++l2) {
-            Coord q{cc[0] + (l2 & 1), cc[1] + ((l2 >> 1) & 1), cc[2] + ((l2 >> 2) & 1)};
-            c->wrap(q, c->nodes);
-            c->node_neighbours[i][local][l2] = static_cast<std::uint32_t>(c->node_index(q));
-          }
-        }
-      }
-    });
-    h.levels.push_back(std::move(c));
+    h.levels.push_back(coarse_level(f, l, element, unit, periodic));
   }
   const Level& top = *h.levels.front();
   for (auto a : top.active) result.unknowns += 3 * a;
   result.levels = h.levels.size();
 
-  // Rigid translations of each connected piece (periodic): removed from the preconditioned
-  // residual, so the iterates stay orthogonal to the null space.
   Buffer<std::uint32_t> piece(top.node_count(), kVoid);
-  std::size_t pieces = 0;
-  if (periodic) {
-    Buffer<std::uint32_t> parent(top.node_count());
-    std::iota(parent.begin(), parent.end(), 0u);
-    auto find = [&](std::uint32_t x) {
-      while (parent[x] != x) x = parent[x] = parent[parent[x]];
-      return x;
-    };
-    for (std::size_t e = 0; e < voxels; ++e) {
-      if (!element[e]) continue;
-      const Coord C{static_cast<std::int64_t>(e % top.cells[0]), static_cast<std::int64_t>((e / top.cells[0]) % top.cells[1]),
-                    static_cast<std::int64_t>(e / (top.cells[0] * top.cells[1]))};
-      std::uint32_t first = kVoid;
-      for (int l = 0; l < 8; ++l) {
-        Coord q{C[0] + (l & 1), C[1] + ((l >> 1) & 1), C[2] + ((l >> 2) & 1)};
-        top.wrap(q, top.nodes);
-        const auto j = static_cast<std::uint32_t>(top.node_index(q));
-        if (first == kVoid) first = j;
-        const std::uint32_t a = find(first), b = find(j);
-        if (a != b) parent[std::max(a, b)] = std::min(a, b);
-      }
-    }
-    Buffer<std::uint32_t> id(top.node_count(), kVoid);
-    for (std::size_t i = 0; i < top.node_count(); ++i) {
-      if (!top.active[i]) continue;
-      const std::uint32_t r = find(static_cast<std::uint32_t>(i));
-      if (id[r] == kVoid) id[r] = static_cast<std::uint32_t>(pieces++);
-      piece[i] = id[r];
-    }
-  }
+  const std::size_t pieces = periodic ? rigid_pieces(top, element, voxels, piece) : 0;
   result.setup_seconds = seconds_since(setup_start);
   const auto solve_start = Clock::now();
   // The six load cases in batches of C solved together (one stencil read serves C cases; C
