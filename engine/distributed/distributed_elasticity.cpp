@@ -87,17 +87,13 @@ void distributed_elasticity_abort() {
   MPI_Bcast(&status, 1, MPI_INT, 0, MPI_COMM_WORLD);
 }
 
-std::optional<ElasticSolveAnswer> distributed_elasticity(const ElasticSolveRequest* request) {
-  MPI_Comm comm = MPI_COMM_WORLD;
-  int rank = 0, ranks = 1;
-  MPI_Comm_rank(comm, &rank);
-  MPI_Comm_size(comm, &ranks);
-  const auto setup_start = Clock::now();
+namespace {
 
-  // Rank 0: the load-bearing clusters (solid voxels face-connected to all six faces, as the
-  // shared-memory solver's kinematic case), or a refusal every rank hears.
-  std::vector<std::uint8_t> element_all;
-  double fractions[2] = {0.0, 0.0};  // solid, load-bearing of the solid
+// Rank 0: the load-bearing clusters (solid voxels face-connected to all six faces, as the
+// shared-memory solver's kinematic case), or a refusal every rank hears: InputError on rank 0,
+// false on the others.
+bool load_bearing_on_rank0(const ElasticSolveRequest* request, int rank, int ranks, MPI_Comm comm,
+                           std::vector<std::uint8_t>& element_all, double (&fractions)[2]) {
   std::string refusal;
   if (rank == 0) {
     const ElasticSolveRequest& q = *request;
@@ -119,24 +115,33 @@ std::optional<ElasticSolveAnswer> distributed_elasticity(const ElasticSolveReque
   }
   int status = rank == 0 && refusal.empty() ? kGo : kAbort;
   MPI_Bcast(&status, 1, MPI_INT, 0, comm);
-  if (status == kAbort) {
-    if (rank == 0) throw InputError(refusal);
-    return std::nullopt;
-  }
-  // The problem's size, phases and solver settings, from rank 0.
+  if (status == kAbort && rank == 0) throw InputError(refusal);
+  return status != kAbort;
+}
+
+// The problem's size, phases and solver settings, from rank 0; per element phase (index p + 1)
+// the element matrix and the Lame constants.
+struct ElasticSetup {
   long long dims[3] = {0, 0, 0};
-  int phase_count = 0, max_iterations = 0;
+  int max_iterations = 0;
   double tolerance = 0.0;
+  std::vector<std::array<double, 576>> unit;
+  std::vector<std::array<double, 2>> lame;
+};
+
+ElasticSetup broadcast_setup(const ElasticSolveRequest* request, int rank, MPI_Comm comm, double (&fractions)[2]) {
+  ElasticSetup e;
+  int phase_count = 0;
   if (rank == 0) {
-    for (int d = 0; d < 3; ++d) dims[d] = request->dims[d];
+    for (int d = 0; d < 3; ++d) e.dims[d] = request->dims[d];
     phase_count = static_cast<int>(request->moduli.size());
-    max_iterations = request->max_iterations;
-    tolerance = request->tolerance;
+    e.max_iterations = request->max_iterations;
+    e.tolerance = request->tolerance;
   }
-  MPI_Bcast(dims, 3, MPI_LONG_LONG, 0, comm);
+  MPI_Bcast(e.dims, 3, MPI_LONG_LONG, 0, comm);
   MPI_Bcast(&phase_count, 1, MPI_INT, 0, comm);
-  MPI_Bcast(&max_iterations, 1, MPI_INT, 0, comm);
-  MPI_Bcast(&tolerance, 1, MPI_DOUBLE, 0, comm);
+  MPI_Bcast(&e.max_iterations, 1, MPI_INT, 0, comm);
+  MPI_Bcast(&e.tolerance, 1, MPI_DOUBLE, 0, comm);
   MPI_Bcast(fractions, 2, MPI_DOUBLE, 0, comm);
   std::vector<double> moduli(2 * static_cast<std::size_t>(phase_count));
   if (rank == 0)
@@ -145,24 +150,25 @@ std::optional<ElasticSolveAnswer> distributed_elasticity(const ElasticSolveReque
       moduli[2 * p + 1] = request->moduli[p][1];
     }
   MPI_Bcast(moduli.data(), 2 * phase_count, MPI_DOUBLE, 0, comm);
-  // Per element phase (index p + 1): the element matrix and the Lame constants.
-  std::vector<std::array<double, 576>> unit(phase_count + 1);
-  std::vector<std::array<double, 2>> lame(phase_count + 1, {0.0, 0.0});
+  e.unit.resize(phase_count + 1);
+  e.lame.assign(phase_count + 1, {0.0, 0.0});
   for (int p = 0; p < phase_count; ++p) {
     const solvers::ElasticPhase ph{moduli[2 * p], moduli[2 * p + 1]};
     const double lambda = ph.bulk - 2.0 * ph.shear / 3.0, mu = ph.shear;
-    unit[p + 1] = solvers::unit_element_stiffness(lambda, mu, solvers::is_fluid_like(ph));
-    lame[p + 1] = {lambda, mu};
+    e.unit[p + 1] = solvers::unit_element_stiffness(lambda, mu, solvers::is_fluid_like(ph));
+    e.lame[p + 1] = {lambda, mu};
   }
+  return e;
+}
 
-  // The node planes each rank owns, and its slab of element planes (two of halo each side).
+// The node planes each rank owns (first_plane[r] .. first_plane[r + 1]), and its slab of element
+// planes (two of halo each side), sent by rank 0.
+Slab scatter_slab(const ElasticSetup& e, std::vector<std::uint8_t>& element_all, const std::vector<std::int64_t>& first_plane,
+                  int rank, int ranks, MPI_Comm comm) {
   Slab s;
-  s.nx = dims[0];
-  s.ny = dims[1];
-  s.nz = dims[2];
-  std::vector<std::int64_t> first_plane(ranks + 1);
-  for (int r = 0; r <= ranks; ++r) first_plane[r] = 1 + (s.nz - 1) * r / ranks;
-  const std::int64_t z0 = first_plane[rank], z1 = first_plane[rank + 1];
+  s.nx = e.dims[0];
+  s.ny = e.dims[1];
+  s.nz = e.dims[2];
   const std::int64_t plane = s.nx * s.ny;
   auto slab_of = [&](int r, std::int64_t& lo, std::int64_t& hi) {
     lo = std::max<std::int64_t>(0, first_plane[r] - 3);
@@ -181,44 +187,53 @@ std::optional<ElasticSolveAnswer> distributed_elasticity(const ElasticSolveReque
   } else {
     MPI_Recv(s.element.data(), static_cast<int>(s.element.size()), MPI_UNSIGNED_CHAR, 0, 11, comm, MPI_STATUS_IGNORE);
   }
+  return s;
+}
 
-  // Numbering: per node plane, the active nodes' positions; each plane's first node number from
-  // every rank's counts of its own planes.
-  const std::int64_t see_lo = std::max<std::int64_t>(1, z0 - 1), see_hi = std::min<std::int64_t>(s.nz, z1 + 1);
-  std::vector<std::vector<int>> position(static_cast<std::size_t>(see_hi - see_lo));
-  std::vector<long long> own_count(static_cast<std::size_t>(s.nz + 1), 0), count(static_cast<std::size_t>(s.nz + 1));
-  const std::int64_t node_plane = (s.nx + 1) * (s.ny + 1);
-  for (std::int64_t k = see_lo; k < see_hi; ++k) {
-    auto& map = position[static_cast<std::size_t>(k - see_lo)];
-    map.assign(static_cast<std::size_t>(node_plane), -1);
-    int q = 0;
-    for (std::int64_t j = 1; j < s.ny; ++j)
-      for (std::int64_t i = 1; i < s.nx; ++i)
-        if (s.active(i, j, k)) map[static_cast<std::size_t>(i + (s.nx + 1) * j)] = q++;
-    if (k >= z0 && k < z1) own_count[static_cast<std::size_t>(k)] = q;
+// Per node plane the rank sees, the active nodes' positions; each plane's first node number from
+// every rank's counts of its own planes (z0 <= k < z1).
+struct NodeNumbering {
+  const Slab& s;
+  std::int64_t see_lo = 0, see_hi = 0;
+  std::vector<std::vector<int>> position;
+  std::vector<long long> count, base;
+  long long total = 0;
+
+  NodeNumbering(const Slab& slab, std::int64_t z0, std::int64_t z1, MPI_Comm comm) : s(slab) {
+    see_lo = std::max<std::int64_t>(1, z0 - 1);
+    see_hi = std::min<std::int64_t>(s.nz, z1 + 1);
+    position.resize(static_cast<std::size_t>(see_hi - see_lo));
+    std::vector<long long> own_count(static_cast<std::size_t>(s.nz + 1), 0);
+    count.resize(static_cast<std::size_t>(s.nz + 1));
+    const std::int64_t node_plane = (s.nx + 1) * (s.ny + 1);
+    for (std::int64_t k = see_lo; k < see_hi; ++k) {
+      auto& map = position[static_cast<std::size_t>(k - see_lo)];
+      map.assign(static_cast<std::size_t>(node_plane), -1);
+      int q = 0;
+      for (std::int64_t j = 1; j < s.ny; ++j)
+        for (std::int64_t i = 1; i < s.nx; ++i)
+          if (s.active(i, j, k)) map[static_cast<std::size_t>(i + (s.nx + 1) * j)] = q++;
+      if (k >= z0 && k < z1) own_count[static_cast<std::size_t>(k)] = q;
+    }
+    MPI_Allreduce(own_count.data(), count.data(), static_cast<int>(count.size()), MPI_LONG_LONG, MPI_SUM, comm);
+    base.assign(static_cast<std::size_t>(s.nz + 1), 0);
+    for (std::int64_t k = 1; k <= s.nz; ++k) base[k] = base[k - 1] + count[k - 1];
+    total = base[s.nz] + count[s.nz];
   }
-  MPI_Allreduce(own_count.data(), count.data(), static_cast<int>(count.size()), MPI_LONG_LONG, MPI_SUM, comm);
-  std::vector<long long> base(static_cast<std::size_t>(s.nz + 1), 0);
-  for (std::int64_t k = 1; k <= s.nz; ++k) base[k] = base[k - 1] + count[k - 1];
-  const long long nodes_total = base[s.nz] + count[s.nz];
   // -1: not an unknown (a boundary or inactive node).
-  auto node_number = [&](std::int64_t i, std::int64_t j, std::int64_t k) -> long long {
+  long long operator()(std::int64_t i, std::int64_t j, std::int64_t k) const {
     if (k <= 0 || k >= s.nz || i <= 0 || j <= 0 || i >= s.nx || j >= s.ny) return -1;
     if (k < see_lo || k >= see_hi) throw std::logic_error("distributed elasticity: a node outside the rank's halo was asked for");
     const int q = position[static_cast<std::size_t>(k - see_lo)][static_cast<std::size_t>(i + (s.nx + 1) * j)];
     return q < 0 ? -1 : base[k] + q;
-  };
-  const long long row0 = 3 * base[z0], row1 = 3 * base[z1];
-  ElasticSolveAnswer answer;
-  answer.unknowns = static_cast<std::size_t>(3 * nodes_total);
-  answer.solid_fraction = fractions[0];
-  answer.load_bearing_fraction = fractions[1];
-  answer.solver = "elastic (" + std::to_string(ranks) + " MPI process" + (ranks > 1 ? "es" : "") + ", hypre)";
+  }
+};
 
-  // Rows: per active node, the 27 neighbours' 3 x 3 blocks summed over its (up to) eight
-  // elements; the six loads f = -K E x.
-  Matrix K(comm, row0, row1, row0, row1);
-  std::vector<std::array<double, 6>> load(static_cast<std::size_t>(row1 - row0));
+// Rows: per active node of planes z0 .. z1, the 27 neighbours' 3 x 3 blocks summed over its (up
+// to) eight elements; the six loads f = -K E x, per row from row0.
+void stiffness_rows(const Slab& s, const NodeNumbering& node_number, const ElasticSetup& setup, std::int64_t z0,
+                    std::int64_t z1, long long row0, Matrix& K, std::vector<std::array<double, 6>>& load) {
+  const auto& unit = setup.unit;
   std::vector<HYPRE_BigInt> cols;
   std::vector<HYPRE_Complex> vals;
   for (std::int64_t k = z0; k < z1; ++k)
@@ -261,10 +276,46 @@ std::optional<ElasticSolveAnswer> distributed_elasticity(const ElasticSolveReque
           load[static_cast<std::size_t>(3 * me + c - row0)] = f[c];
         }
       }
-  K.assemble();
-  Vector rhs(comm, row0, row1), sol(comm, row0, row1);
+}
 
-  HYPRE_Solver amg = nullptr;
+// The case's mean stress over the elements this rank holds (e_lo <= k < e_hi), summed over all
+// ranks: the stiffness column of the case. `fluctuation` gives u~ at a node.
+template <class Fluctuation>
+std::array<double, 6> mean_stress(const Slab& s, const ElasticSetup& es, int lc, std::int64_t e_lo, std::int64_t e_hi,
+                                  const Fluctuation& fluctuation, MPI_Comm comm) {
+  const auto& lame = es.lame;
+  std::array<double, 6> sum{};
+  for (std::int64_t k = e_lo; k < e_hi; ++k)
+    for (std::int64_t j = 0; j < s.ny; ++j)
+      for (std::int64_t i = 0; i < s.nx; ++i) {
+        const std::uint8_t ph = s.at(i, j, k);
+        if (!ph) continue;
+        // Strain at the element's centre (its mean): E + B_centre u~.
+        std::array<double, 6> e{};
+        e[lc] = 1.0;
+        for (int corner = 0; corner < 8; ++corner) {
+          const int cx = corner & 1, cy = (corner >> 1) & 1, cz = (corner >> 2) & 1;
+          const double gx = (cx ? 0.25 : -0.25), gy = (cy ? 0.25 : -0.25), gz = (cz ? 0.25 : -0.25);
+          const double ux = fluctuation(i + cx, j + cy, k + cz, 0), uy = fluctuation(i + cx, j + cy, k + cz, 1),
+                       uz = fluctuation(i + cx, j + cy, k + cz, 2);
+          e[0] += gx * ux;
+          e[1] += gy * uy;
+          e[2] += gz * uz;
+          e[3] += gz * uy + gy * uz;
+          e[4] += gz * ux + gx * uz;
+          e[5] += gy * ux + gx * uy;
+        }
+        const double lambda = lame[ph][0], mu = lame[ph][1], trace = e[0] + e[1] + e[2];
+        for (int t = 0; t < 3; ++t) sum[t] += lambda * trace + 2.0 * mu * e[t];
+        for (int t = 3; t < 6; ++t) sum[t] += mu * e[t];
+      }
+  std::array<double, 6> total{};
+  MPI_Allreduce(sum.data(), total.data(), 6, MPI_DOUBLE, MPI_SUM, comm);
+  return total;
+}
+
+// Conjugate gradients on BoomerAMG for systems.
+void make_solver(const ElasticSetup& e, MPI_Comm comm, HYPRE_Solver& amg, HYPRE_Solver& pcg) {
   HYPRE_BoomerAMGCreate(&amg);
   HYPRE_BoomerAMGSetPrintLevel(amg, 0);
   HYPRE_BoomerAMGSetTol(amg, 0.0);
@@ -280,13 +331,45 @@ std::optional<ElasticSolveAnswer> distributed_elasticity(const ElasticSolveReque
   HYPRE_BoomerAMGSetPMaxElmts(amg, 2);
   HYPRE_BoomerAMGSetStrongThreshold(amg, 0.5);
   HYPRE_BoomerAMGSetRelaxType(amg, 8);  // l1-scaled symmetric Gauss-Seidel: symmetric, for CG
-  HYPRE_Solver pcg = nullptr;
   HYPRE_ParCSRPCGCreate(comm, &pcg);
-  HYPRE_ParCSRPCGSetTol(pcg, tolerance);
-  HYPRE_ParCSRPCGSetMaxIter(pcg, max_iterations);
+  HYPRE_ParCSRPCGSetTol(pcg, e.tolerance);
+  HYPRE_ParCSRPCGSetMaxIter(pcg, e.max_iterations);
   HYPRE_ParCSRPCGSetTwoNorm(pcg, 1);
   HYPRE_ParCSRPCGSetPrintLevel(pcg, 0);
   HYPRE_ParCSRPCGSetPrecond(pcg, HYPRE_BoomerAMGSolve, HYPRE_BoomerAMGSetup, amg);
+}
+
+}  // namespace
+
+std::optional<ElasticSolveAnswer> distributed_elasticity(const ElasticSolveRequest* request) {
+  MPI_Comm comm = MPI_COMM_WORLD;
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &ranks);
+  const auto setup_start = Clock::now();
+  std::vector<std::uint8_t> element_all;
+  double fractions[2] = {0.0, 0.0};  // solid, load-bearing of the solid
+  if (!load_bearing_on_rank0(request, rank, ranks, comm, element_all, fractions)) return std::nullopt;
+  const ElasticSetup setup = broadcast_setup(request, rank, comm, fractions);
+  std::vector<std::int64_t> first_plane(ranks + 1);
+  for (int r = 0; r <= ranks; ++r) first_plane[r] = 1 + (setup.dims[2] - 1) * r / ranks;
+  const std::int64_t z0 = first_plane[rank], z1 = first_plane[rank + 1];
+  const Slab s = scatter_slab(setup, element_all, first_plane, rank, ranks, comm);
+  const NodeNumbering node_number(s, z0, z1, comm);
+  const long long row0 = 3 * node_number.base[z0], row1 = 3 * node_number.base[z1];
+  ElasticSolveAnswer answer;
+  answer.unknowns = static_cast<std::size_t>(3 * node_number.total);
+  answer.solid_fraction = fractions[0];
+  answer.load_bearing_fraction = fractions[1];
+  answer.solver = "elastic (" + std::to_string(ranks) + " MPI process" + (ranks > 1 ? "es" : "") + ", hypre)";
+
+  Matrix K(comm, row0, row1, row0, row1);
+  std::vector<std::array<double, 6>> load(static_cast<std::size_t>(row1 - row0));
+  stiffness_rows(s, node_number, setup, z0, z1, row0, K, load);
+  K.assemble();
+  Vector rhs(comm, row0, row1), sol(comm, row0, row1);
+  HYPRE_Solver amg = nullptr, pcg = nullptr;
+  make_solver(setup, comm, amg, pcg);
   double* b = local_data(rhs.par);
   for (long long r = 0; r < row1 - row0; ++r) b[r] = load[static_cast<std::size_t>(r)][0];
   HYPRE_ParVectorSetConstantValues(sol.par, 0.0);
@@ -298,8 +381,8 @@ std::optional<ElasticSolveAnswer> distributed_elasticity(const ElasticSolveReque
   // rank beneath.
   const auto solve_start = Clock::now();
   const std::int64_t e_lo = z0 - 1, e_hi = rank + 1 == ranks ? s.nz : z1 - 1;
-  const long long below_count = 3 * count[static_cast<std::size_t>(z0 - 1)];
-  const long long last_count = 3 * count[static_cast<std::size_t>(z1 - 1)];
+  const long long below_count = 3 * node_number.count[static_cast<std::size_t>(z0 - 1)];
+  const long long last_count = 3 * node_number.count[static_cast<std::size_t>(z1 - 1)];
   std::vector<double> below(static_cast<std::size_t>(below_count));
   for (int lc = 0; lc < 6; ++lc) {
     for (long long r = 0; r < row1 - row0; ++r) b[r] = load[static_cast<std::size_t>(r)][lc];
@@ -311,7 +394,7 @@ std::optional<ElasticSolveAnswer> distributed_elasticity(const ElasticSolveReque
     HYPRE_ParCSRPCGGetFinalRelativeResidualNorm(pcg, &residual);
     answer.iterations[lc] = iterations;
     answer.relative_residual[lc] = residual;
-    answer.converged[lc] = residual <= tolerance;
+    answer.converged[lc] = residual <= setup.tolerance;
     const double* u = local_data(sol.par);
     // The rank beneath sends its last plane; rank 0's plane below is the boundary.
     MPI_Request req[2];
@@ -323,36 +406,10 @@ std::optional<ElasticSolveAnswer> distributed_elasticity(const ElasticSolveReque
     auto fluctuation = [&](std::int64_t i, std::int64_t j, std::int64_t k, int d) -> double {
       const long long n = node_number(i, j, k);
       if (n < 0) return 0.0;
-      if (k == z0 - 1) return below[static_cast<std::size_t>(3 * (n - base[k]) + d)];
+      if (k == z0 - 1) return below[static_cast<std::size_t>(3 * (n - node_number.base[k]) + d)];
       return u[3 * n + d - row0];
     };
-    std::array<double, 6> sum{};
-    for (std::int64_t k = e_lo; k < e_hi; ++k)
-      for (std::int64_t j = 0; j < s.ny; ++j)
-        for (std::int64_t i = 0; i < s.nx; ++i) {
-          const std::uint8_t ph = s.at(i, j, k);
-          if (!ph) continue;
-          // Strain at the element's centre (its mean): E + B_centre u~.
-          std::array<double, 6> e{};
-          e[lc] = 1.0;
-          for (int corner = 0; corner < 8; ++corner) {
-            const int cx = corner & 1, cy = (corner >> 1) & 1, cz = (corner >> 2) & 1;
-            const double gx = (cx ? 0.25 : -0.25), gy = (cy ? 0.25 : -0.25), gz = (cz ? 0.25 : -0.25);
-            const double ux = fluctuation(i + cx, j + cy, k + cz, 0), uy = fluctuation(i + cx, j + cy, k + cz, 1),
-                         uz = fluctuation(i + cx, j + cy, k + cz, 2);
-            e[0] += gx * ux;
-            e[1] += gy * uy;
-            e[2] += gz * uz;
-            e[3] += gz * uy + gy * uz;
-            e[4] += gz * ux + gx * uz;
-            e[5] += gy * ux + gx * uy;
-          }
-          const double lambda = lame[ph][0], mu = lame[ph][1], trace = e[0] + e[1] + e[2];
-          for (int t = 0; t < 3; ++t) sum[t] += lambda * trace + 2.0 * mu * e[t];
-          for (int t = 3; t < 6; ++t) sum[t] += mu * e[t];
-        }
-    std::array<double, 6> total{};
-    MPI_Allreduce(sum.data(), total.data(), 6, MPI_DOUBLE, MPI_SUM, comm);
+    const std::array<double, 6> total = mean_stress(s, setup, lc, e_lo, e_hi, fluctuation, comm);
     const double voxels = static_cast<double>(s.nx * s.ny * s.nz);
     for (int t = 0; t < 6; ++t) answer.stiffness[t][lc] = total[t] / voxels;
   }

@@ -49,133 +49,132 @@ std::map<std::uint16_t, std::string> label_table(const std::string& comment) {
 
 }  // namespace
 
-LabelledImage read_labelled_image(const fs::path& mhd, std::optional<double> voxel_mm,
-                                  const std::map<std::uint16_t, std::string>& names) {
-  const std::string file = mhd.string();
-  auto fail = [&](const std::string& what) -> void { throw InputError(file + ": " + what); };
-  std::error_code ec;
-  if (!fs::is_regular_file(mhd, ec)) fail(fs::exists(mhd, ec) ? "not a regular file" : "no such file");
-  std::ifstream in(mhd, std::ios::binary);
-  if (!in) fail("cannot read");
+namespace {
+
+// A MetaImage header as read: its keys (lower case, with their line), settle3d's comment line,
+// where the data are.
+struct MhdHeader {
+  std::string file;
   std::map<std::string, std::pair<std::string, int>> keys;  // lower-case key -> value, line
-  std::string line, comment, data_file;
+  std::string comment, data_file;
   std::uint64_t data_offset = 0;
-  bool local = false;
+  bool local = false;  // ElementDataFile = LOCAL: the data follow the header in the same file
+
+  [[noreturn]] void fail(const std::string& what) const { throw InputError(file + ": " + what); }
+  const std::string* value(const char* key) const {
+    const auto it = keys.find(key);
+    return it == keys.end() ? nullptr : &it->second.first;
+  }
+  [[noreturn]] void where(const char* key, const std::string& what) const {
+    const auto it = keys.find(key);
+    fail(std::string("line ") + std::to_string(it == keys.end() ? 0 : it->second.second) + ": " + key + ": " + what);
+  }
+};
+
+MhdHeader read_mhd_header(const fs::path& mhd) {
+  MhdHeader h;
+  h.file = mhd.string();
+  std::error_code ec;
+  if (!fs::is_regular_file(mhd, ec)) h.fail(fs::exists(mhd, ec) ? "not a regular file" : "no such file");
+  std::ifstream in(mhd, std::ios::binary);
+  if (!in) h.fail("cannot read");
+  std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const std::string t = trim(line);
     if (t.empty()) continue;
     if (t[0] == '#') {
-      if (t.rfind("# settle3d:", 0) == 0) comment = t;
+      if (t.rfind("# settle3d:", 0) == 0) h.comment = t;
       continue;
     }
     const auto eq = t.find('=');
-    if (eq == std::string::npos) fail("line " + std::to_string(number) + ": not KEY = VALUE: \"" + t + "\"");
+    if (eq == std::string::npos) h.fail("line " + std::to_string(number) + ": not KEY = VALUE: \"" + t + "\"");
     const std::string key = lower(trim(t.substr(0, eq)));
-    keys[key] = {trim(t.substr(eq + 1)), number};
+    h.keys[key] = {trim(t.substr(eq + 1)), number};
     if (key == "elementdatafile") {
-      data_file = keys[key].first;
-      if (lower(data_file) == "local") {
-        local = true;
-        data_offset = static_cast<std::uint64_t>(in.tellg());
+      h.data_file = h.keys[key].first;
+      if (lower(h.data_file) == "local") {
+        h.local = true;
+        h.data_offset = static_cast<std::uint64_t>(in.tellg());
         break;
       }
     }
   }
   // Whatever follows ElementDataFile (settle3d's comment line) is read too, unless the data does.
-  if (!local)
+  if (!h.local)
     while (std::getline(in, line)) {
       const std::string t = trim(line);
-      if (t.rfind("# settle3d:", 0) == 0) comment = t;
+      if (t.rfind("# settle3d:", 0) == 0) h.comment = t;
     }
-  auto value = [&](const char* key) -> const std::string* {
-    const auto it = keys.find(key);
-    return it == keys.end() ? nullptr : &it->second.first;
-  };
-  auto where = [&](const char* key, const std::string& what) {
-    fail(std::string("line ") + std::to_string(keys[key].second) + ": " + key + ": " + what);
-  };
-  if (!value("ndims")) fail("no NDims key (not a MetaImage header?)");
-  if (*value("ndims") != "3") where("ndims", "must be 3, got " + *value("ndims"));
-  if (const std::string* c = value("compresseddata"); c && lower(*c) == "true")
-    where("compresseddata", "compressed data is not read; write the image uncompressed");
-  if (const std::string* c = value("elementnumberofchannels"); c && *c != "1")
-    where("elementnumberofchannels", "one channel (labels) expected, got " + *c);
-  if (!value("dimsize")) fail("no DimSize key");
-  if (!value("elementtype")) fail("no ElementType key");
-  if (data_file.empty()) fail("no ElementDataFile key");
+  if (!h.value("ndims")) h.fail("no NDims key (not a MetaImage header?)");
+  if (*h.value("ndims") != "3") h.where("ndims", "must be 3, got " + *h.value("ndims"));
+  if (const std::string* c = h.value("compresseddata"); c && lower(*c) == "true")
+    h.where("compresseddata", "compressed data is not read; write the image uncompressed");
+  if (const std::string* c = h.value("elementnumberofchannels"); c && *c != "1")
+    h.where("elementnumberofchannels", "one channel (labels) expected, got " + *c);
+  if (!h.value("dimsize")) h.fail("no DimSize key");
+  if (!h.value("elementtype")) h.fail("no ElementType key");
+  if (h.data_file.empty()) h.fail("no ElementDataFile key");
+  return h;
+}
 
-  LabelledImage img;
-  img.source = file;
-  img.kind = "metaimage";
-  {
-    std::stringstream s(*value("dimsize"));
-    for (auto& d : img.dims) {
-      long long v = 0;
-      if (!(s >> v) || v <= 0 || v > 100000) where("dimsize", "three positive sizes expected, got " + *value("dimsize"));
-      d = static_cast<std::uint64_t>(v);
-    }
-  }
-  const std::string type = *value("elementtype");
-  const std::size_t bytes = type == "MET_UCHAR" ? 1 : type == "MET_USHORT" ? 2 : 0;
-  if (bytes == 0)
-    where("elementtype", type + " is not a label image type: MET_UCHAR (uint8) or MET_USHORT (uint16) expected");
-  bool msb = false;
-  for (const char* k : {"binarydatabyteordermsb", "elementbyteordermsb"})
-    if (const std::string* v = value(k)) msb = lower(*v) == "true";
-  // Voxel size: ElementSpacing (cubic voxels), in the unit `Unit` gives in metres (mm without it).
+// The voxel size: --voxel, or ElementSpacing (cubic voxels) in the unit `Unit` gives in metres
+// (mm without it); and the first voxel's centre from Offset.
+void voxel_geometry(const MhdHeader& h, std::optional<double> voxel_mm, LabelledImage& img) {
   double spacing = 0.0, unit_mm = 1.0;
-  if (const std::string* sp = value("elementspacing") ? value("elementspacing") : value("elementsize")) {
+  if (const std::string* sp = h.value("elementspacing") ? h.value("elementspacing") : h.value("elementsize")) {
     std::stringstream s(*sp);
     std::array<double, 3> e{};
     for (double& v : e)
-      if (!(s >> v) || !(v > 0.0) || !std::isfinite(v)) where("elementspacing", "three positive sizes expected, got " + *sp);
+      if (!(s >> v) || !(v > 0.0) || !std::isfinite(v)) h.where("elementspacing", "three positive sizes expected, got " + *sp);
     if (std::abs(e[1] - e[0]) > 1e-9 * e[0] || std::abs(e[2] - e[0]) > 1e-9 * e[0])
-      where("elementspacing", "the solvers need cubic voxels, got " + *sp);
+      h.where("elementspacing", "the solvers need cubic voxels, got " + *sp);
     spacing = e[0];
   }
-  if (const std::string* u = value("unit")) {
+  if (const std::string* u = h.value("unit")) {
     double unit_m = 0.0;
     try {
       unit_m = std::stod(*u);
     } catch (const std::exception&) {
-      where("unit", "not a number of metres per unit: " + *u);
+      h.where("unit", "not a number of metres per unit: " + *u);
     }
-    if (!(unit_m > 0.0) || !std::isfinite(unit_m)) where("unit", "must be positive (metres per unit), got " + *u);
+    if (!(unit_m > 0.0) || !std::isfinite(unit_m)) h.where("unit", "must be positive (metres per unit), got " + *u);
     unit_mm = unit_m * 1e3;
   } else if (!voxel_mm && spacing > 0.0) {
     img.warnings.push_back("no Unit key: ElementSpacing taken as mm (give --voxel MM to set the voxel size)");
   }
   if (voxel_mm) {
-    if (!(*voxel_mm > 0.0 && std::isfinite(*voxel_mm))) fail("--voxel must be a positive size in mm");
+    if (!(*voxel_mm > 0.0 && std::isfinite(*voxel_mm))) h.fail("--voxel must be a positive size in mm");
     img.voxel_mm = *voxel_mm;
   } else {
-    if (!(spacing > 0.0)) fail("no ElementSpacing key: give the voxel size with --voxel MM");
+    if (!(spacing > 0.0)) h.fail("no ElementSpacing key: give the voxel size with --voxel MM");
     img.voxel_mm = spacing * unit_mm;
   }
-  if (const std::string* off = value("offset")) {
+  if (const std::string* off = h.value("offset")) {
     std::stringstream s(*off);
     for (double& v : img.first_centre_mm) {
       if (!(s >> v)) v = 0.0;
       v *= spacing > 0.0 ? img.voxel_mm / spacing : unit_mm;  // in voxels of the header, then mm
     }
   }
+}
 
-  // The data.
+// The labels, `bytes` (1 or 2) per voxel, byte order as the header says.
+void read_labels(const MhdHeader& h, const fs::path& mhd, std::size_t bytes, bool msb, LabelledImage& img) {
   const std::uint64_t count = img.dims[0] * img.dims[1] * img.dims[2];
-  const fs::path raw = local ? mhd : mhd.parent_path() / data_file;
+  const fs::path raw = h.local ? mhd : mhd.parent_path() / h.data_file;
   std::ifstream data(raw, std::ios::binary);
-  if (!data) fail("ElementDataFile " + raw.string() + ": cannot read (no such file?)");
+  if (!data) h.fail("ElementDataFile " + raw.string() + ": cannot read (no such file?)");
   data.seekg(0, std::ios::end);
   const auto size = static_cast<std::uint64_t>(data.tellg());
-  std::uint64_t skip = data_offset;
-  if (const std::string* h = value("headersize")) {
-    const long long hs = std::atoll(h->c_str());
+  std::uint64_t skip = h.data_offset;
+  if (const std::string* hs_text = h.value("headersize")) {
+    const long long hs = std::atoll(hs_text->c_str());
     skip = hs == -1 ? size - count * bytes : static_cast<std::uint64_t>(std::max(0LL, hs));
   }
   if (size < skip || size - skip != count * bytes)
-    fail("ElementDataFile " + raw.string() + " holds " + std::to_string(size - std::min(size, skip)) + " bytes, DimSize x " +
-         std::to_string(bytes) + " bytes per voxel needs " + std::to_string(count * bytes));
+    h.fail("ElementDataFile " + raw.string() + " holds " + std::to_string(size - std::min(size, skip)) + " bytes, DimSize x " +
+           std::to_string(bytes) + " bytes per voxel needs " + std::to_string(count * bytes));
   data.seekg(static_cast<std::streamoff>(skip));
   img.labels.resize(count);
   if (bytes == 1) {
@@ -188,21 +187,52 @@ LabelledImage read_labelled_image(const fs::path& mhd, std::optional<double> vox
     if (swap)
       for (auto& v : img.labels) v = static_cast<std::uint16_t>((v >> 8) | (v << 8));
   }
-  if (!data) fail("ElementDataFile " + raw.string() + ": read failed");
+  if (!data) h.fail("ElementDataFile " + raw.string() + ": read failed");
+}
 
-  // Names of the labels: settle3d's table, the user's, or pore 0 / solid_<label>.
+// Names of the labels: settle3d's table, the user's, or pore 0 / solid_<label>.
+void name_labels(const MhdHeader& h, const std::map<std::uint16_t, std::string>& names, LabelledImage& img) {
   std::vector<bool> present(65536, false);
   for (auto v : img.labels) present[v] = true;
-  std::map<std::uint16_t, std::string> table = comment.empty() ? std::map<std::uint16_t, std::string>{} : label_table(comment);
-  if (!comment.empty() && comment.find("uint8 labels") != std::string::npos) img.kind = "diagenesis";
+  std::map<std::uint16_t, std::string> table =
+      h.comment.empty() ? std::map<std::uint16_t, std::string>{} : label_table(h.comment);
+  if (!h.comment.empty() && h.comment.find("uint8 labels") != std::string::npos) img.kind = "diagenesis";
   for (const auto& [label, name] : names) table[label] = name;
   for (std::uint32_t l = 0; l < 65536; ++l) {
     if (!present[l]) continue;
     const auto l16 = static_cast<std::uint16_t>(l);
     if (table.count(l16)) img.phases[l16] = table[l16];
-    else if (names.empty() && comment.empty()) img.phases[l16] = l == 0 ? "pore" : "solid_" + std::to_string(l);
-    else fail("label " + std::to_string(l) + " occurs in the image but the label table does not name it");
+    else if (names.empty() && h.comment.empty()) img.phases[l16] = l == 0 ? "pore" : "solid_" + std::to_string(l);
+    else h.fail("label " + std::to_string(l) + " occurs in the image but the label table does not name it");
   }
+}
+
+}  // namespace
+
+LabelledImage read_labelled_image(const fs::path& mhd, std::optional<double> voxel_mm,
+                                  const std::map<std::uint16_t, std::string>& names) {
+  const MhdHeader h = read_mhd_header(mhd);
+  LabelledImage img;
+  img.source = h.file;
+  img.kind = "metaimage";
+  {
+    std::stringstream s(*h.value("dimsize"));
+    for (auto& d : img.dims) {
+      long long v = 0;
+      if (!(s >> v) || v <= 0 || v > 100000) h.where("dimsize", "three positive sizes expected, got " + *h.value("dimsize"));
+      d = static_cast<std::uint64_t>(v);
+    }
+  }
+  const std::string type = *h.value("elementtype");
+  const std::size_t bytes = type == "MET_UCHAR" ? 1 : type == "MET_USHORT" ? 2 : 0;
+  if (bytes == 0)
+    h.where("elementtype", type + " is not a label image type: MET_UCHAR (uint8) or MET_USHORT (uint16) expected");
+  bool msb = false;
+  for (const char* k : {"binarydatabyteordermsb", "elementbyteordermsb"})
+    if (const std::string* v = h.value(k)) msb = lower(*v) == "true";
+  voxel_geometry(h, voxel_mm, img);
+  read_labels(h, mhd, bytes, msb, img);
+  name_labels(h, names, img);
   img.source_dims = img.dims;
   return img;
 }

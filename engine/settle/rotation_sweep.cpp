@@ -94,22 +94,22 @@ RotationSweep::RotationSweep(GridView& view, const Boundary& boundary, KernelVar
       batched_(is_batched(kernels)),
       isa_(isa_of(kernels)) {
   if (!first_try) first_try_params_.min_triangles = std::numeric_limits<std::size_t>::max();
-  for (AxialIndex* index : {&vertex_index_, &tri_index_, &edge_index_}) index->set_isa(isa_);
+  for (AxialIndex* index : {&m_.vertex_index, &m_.tri_index, &m_.edge_index}) index->set_isa(isa_);
   // The moving grain's topology is one of the store's, so its largest counts cover both sides.
-  vertex_stamp_.assign(store_.max_vertices(), 0);
-  edge_stamp_.assign(store_.max_edges(), 0);
-  mvertex_stamp_.assign(store_.max_vertices(), 0);
-  medge_stamp_.assign(store_.max_edges(), 0);
+  s_.vertex_stamp.assign(store_.max_vertices(), 0);
+  s_.edge_stamp.assign(store_.max_edges(), 0);
+  s_.moving_vertex_stamp.assign(store_.max_vertices(), 0);
+  s_.moving_edge_stamp.assign(store_.max_edges(), 0);
 }
 
 // A fresh mark for the "already seen" stamps; all are cleared once every 2^32 uses.
 std::uint32_t RotationSweep::next_stamp() {
-  if (++stamp_ == 0) {
-    for (auto* v : {&vertex_stamp_, &edge_stamp_, &mvertex_stamp_, &medge_stamp_, &ready_, &mphi_stamp_})
+  if (++s_.stamp == 0) {
+    for (auto* v : {&s_.vertex_stamp, &s_.edge_stamp, &s_.moving_vertex_stamp, &s_.moving_edge_stamp, &s_.ready, &m_.phi_stamp})
       std::fill(v->begin(), v->end(), 0);
-    stamp_ = 1;
+    s_.stamp = 1;
   }
-  return stamp_;
+  return s_.stamp;
 }
 
 // Stage 1a: frame of eq. 7/8 (origin at the pivot, z along the axis, x towards the CG), the moving
@@ -117,74 +117,74 @@ std::uint32_t RotationSweep::next_stamp() {
 // the angle at which a settled grain can be met (bound_to).
 void RotationSweep::prepare_moving(const FallingGrain& grain, const RotationAxis& axis) {
   const Topology& topo = grain.topology();
-  moving_topology_ = &topo;
-  size_ = grain.spec().prototype.sieve_diameter;
-  tol_ = kern::kContactRelTol * size_;
+  m_.topology = &topo;
+  m_.size = grain.spec().prototype.sieve_diameter;
+  m_.tol = kern::kContactRelTol * m_.size;
   // Features this close to the axis have no reliable angle: their arc counts as full.
-  near_axis_ = kern::kNearAxisRel * size_;
-  cg_ = grain.cg();
+  m_.near_axis = kern::kNearAxisRel * m_.size;
+  m_.cg = grain.cg();
 
-  Frame& f = frame_;
+  Frame& f = m_.frame;
   f.origin = axis.origin;
   f.ez = axis.direction;
   Vec3 radial = grain.cg() - axis.origin;
   radial -= kern::dot(radial, f.ez) * f.ez;
-  if (!(kern::norm(radial) > kern::kFrameRadialRel * size_)) {
+  if (!(kern::norm(radial) > kern::kFrameRadialRel * m_.size)) {
     radial = std::fabs(f.ez.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
     radial -= kern::dot(radial, f.ez) * f.ez;
   }
   f.ex = kern::normalized(radial);
   f.ey = kern::cross(f.ez, f.ex);
 
-  mv_.resize(grain.offsets().size());
-  mrad_.resize(mv_.size());
-  mphi_.resize(mv_.size());
-  if (mphi_stamp_.size() < mv_.size()) mphi_stamp_.resize(mv_.size(), 0);
-  reach_ = 0.0;
-  for (std::size_t i = 0; i < mv_.size(); ++i) {
-    mv_[i] = f.to(grain.vertex(static_cast<std::uint32_t>(i)));
-    mrad_[i] = radius(mv_[i]);
-    reach_ = std::max(reach_, kern::norm(mv_[i]));
+  m_.vertices.resize(grain.offsets().size());
+  m_.radius.resize(m_.vertices.size());
+  m_.phi.resize(m_.vertices.size());
+  if (m_.phi_stamp.size() < m_.vertices.size()) m_.phi_stamp.resize(m_.vertices.size(), 0);
+  m_.reach = 0.0;
+  for (std::size_t i = 0; i < m_.vertices.size(); ++i) {
+    m_.vertices[i] = f.to(grain.vertex(static_cast<std::uint32_t>(i)));
+    m_.radius[i] = radius(m_.vertices[i]);
+    m_.reach = std::max(m_.reach, kern::norm(m_.vertices[i]));
   }
-  leading_.clear();
-  lead_vertex_all_.resize(mv_.size() + 1);  // one slot past the last for the branch-free listing
+  m_.leading.clear();
+  m_.lead_vertex_all.resize(m_.vertices.size() + 1);  // one slot past the last for the branch-free listing
   std::size_t lead_vertices = 0;
   const std::uint32_t moving_stamp = next_stamp();
-  mphi_stamp_value_ = moving_stamp;  // angles about the axis are taken when a vertex is indexed
-  mz_ = Extent{};
-  mrho_ = Extent{};
-  lead_box_ = Aabb{};
-  lead_radius_ = 0.0;
+  m_.phi_stamp_value = moving_stamp;  // angles about the axis are taken when a vertex is indexed
+  m_.z_extent = Extent{};
+  m_.rho_extent = Extent{};
+  m_.lead_box = Aabb{};
+  m_.lead_radius = 0.0;
   for (std::uint32_t t = 0; t < topo.triangles.size(); ++t) {
     const Vec3 n = f.dir(grain.normals()[t]);
     const Triangle& tri = topo.triangles[t];
     double lead = -std::numeric_limits<double>::infinity();
-    for (std::uint32_t k : tri.v) lead = std::max(lead, -mv_[k].y * n.x + mv_[k].x * n.y);
-    if (!(lead > -tol_)) continue;
-    leading_.push_back(t);
+    for (std::uint32_t k : tri.v) lead = std::max(lead, -m_.vertices[k].y * n.x + m_.vertices[k].x * n.y);
+    if (!(lead > -m_.tol)) continue;
+    m_.leading.push_back(t);
     // Each vertex listed once, without a branch (whether a neighbour face listed it already is
     // unpredictable).
     for (std::uint32_t v : tri.v) {
-      lead_vertex_all_[lead_vertices] = v;
-      lead_vertices += mvertex_stamp_[v] != moving_stamp;
-      mvertex_stamp_[v] = moving_stamp;
+      m_.lead_vertex_all[lead_vertices] = v;
+      lead_vertices += s_.moving_vertex_stamp[v] != moving_stamp;
+      s_.moving_vertex_stamp[v] = moving_stamp;
     }
   }
-  lead_vertex_all_.resize(lead_vertices);
-  for (const std::uint32_t v : lead_vertex_all_) {
-    mz_.grow(mv_[v].z);
-    mrho_.grow(mrad_[v]);
-    lead_box_.grow(grain.vertex(v));
-    lead_radius_ = std::max(lead_radius_, kern::norm(grain.offsets()[v]));
+  m_.lead_vertex_all.resize(lead_vertices);
+  for (const std::uint32_t v : m_.lead_vertex_all) {
+    m_.z_extent.grow(m_.vertices[v].z);
+    m_.rho_extent.grow(m_.radius[v]);
+    m_.lead_box.grow(grain.vertex(v));
+    m_.lead_radius = std::max(m_.lead_radius, kern::norm(grain.offsets()[v]));
   }
-  mrho_.lo = 0.0;  // faces between leading vertices come closer to the axis than their corners
-  bound_slack_ = kBoundSlackRel * (reach_ + 2.0 * store_.largest_radius()) + tol_;
+  m_.rho_extent.lo = 0.0;  // faces between leading vertices come closer to the axis than their corners
+  m_.bound_slack = kBoundSlackRel * (m_.reach + 2.0 * store_.largest_radius()) + m_.tol;
 }
 
 // The header's bound: features at most rho from the axis, `distance` from a box, cannot meet it
 // before this angle.
 double RotationSweep::angle_bound(double distance, double rho) const {
-  return std::max(0.0, distance - bound_slack_) / rho;
+  return std::max(0.0, distance - m_.bound_slack) / rho;
 }
 
 // Can a patch of the moving grain (its leading faces' box and largest radius about the axis)
@@ -202,31 +202,31 @@ bool RotationSweep::patch_can_meet(const Aabb& box, double rho, double limit) co
 // indexed along the axis; with a finite `limit`, only those of the moving patches that can meet a
 // ranked grain by that angle (every contact below it is among their pairs).
 void RotationSweep::index_leading(const FallingGrain& grain, double limit) {
-  const Topology& topo = *moving_topology_;
-  lead_tri_.clear();
-  lead_vertex_.resize(mv_.size() + 1);  // filled without a branch below (one slot past the last), then cut
+  const Topology& topo = *m_.topology;
+  m_.lead_tri.clear();
+  m_.lead_vertex.resize(m_.vertices.size() + 1);  // filled without a branch below (one slot past the last), then cut
   std::size_t lead_vertices = 0;
-  lead_edge_.clear();
+  m_.lead_edge.clear();
   const std::uint32_t per = triangles_per_patch(topo.triangles.size());
   const std::uint32_t moving_stamp = next_stamp();
   auto angle_of = [&](std::uint32_t v) {
-    if (mphi_stamp_[v] != mphi_stamp_value_) {
-      mphi_stamp_[v] = mphi_stamp_value_;
-      mphi_[v] = kern::atan2_approx(mv_[v].y, mv_[v].x);
+    if (m_.phi_stamp[v] != m_.phi_stamp_value) {
+      m_.phi_stamp[v] = m_.phi_stamp_value;
+      m_.phi[v] = kern::atan2_approx(m_.vertices[v].y, m_.vertices[v].x);
     }
   };
-  for (std::size_t first = 0; first < leading_.size();) {
-    // The leading faces of one moving patch: leading_[first, last).
-    const std::uint32_t patch = leading_[first] / per;
+  for (std::size_t first = 0; first < m_.leading.size();) {
+    // The leading faces of one moving patch: m_.leading[first, last).
+    const std::uint32_t patch = m_.leading[first] / per;
     std::size_t last = first;
-    while (last < leading_.size() && leading_[last] / per == patch) ++last;
+    while (last < m_.leading.size() && m_.leading[last] / per == patch) ++last;
     if (std::isfinite(limit)) {
       Aabb box;
       double rho = 0.0;
       for (std::size_t i = first; i < last; ++i)
-        for (std::uint32_t v : topo.triangles[leading_[i]].v) {
+        for (std::uint32_t v : topo.triangles[m_.leading[i]].v) {
           box.grow(grain.vertex(v));
-          rho = std::max(rho, mrad_[v]);
+          rho = std::max(rho, m_.radius[v]);
         }
       if (!patch_can_meet(box, rho, limit)) {
         first = last;
@@ -234,67 +234,67 @@ void RotationSweep::index_leading(const FallingGrain& grain, double limit) {
       }
     }
     for (std::size_t i = first; i < last; ++i) {
-      const std::uint32_t t = leading_[i];
+      const std::uint32_t t = m_.leading[i];
       const Triangle& tri = topo.triangles[t];
       for (std::uint32_t v : tri.v) angle_of(v);
-      lead_tri_.push_back({t, std::min({mv_[tri.v[0]].z, mv_[tri.v[1]].z, mv_[tri.v[2]].z}),
-                           std::max({mv_[tri.v[0]].z, mv_[tri.v[1]].z, mv_[tri.v[2]].z}),
-                           triangle_arc(tri, mrad_, mphi_, near_axis_)});
+      m_.lead_tri.push_back({t, std::min({m_.vertices[tri.v[0]].z, m_.vertices[tri.v[1]].z, m_.vertices[tri.v[2]].z}),
+                           std::max({m_.vertices[tri.v[0]].z, m_.vertices[tri.v[1]].z, m_.vertices[tri.v[2]].z}),
+                           triangle_arc(tri, m_.radius, m_.phi, m_.near_axis)});
       for (int k = 0; k < 3; ++k) {
         const std::uint32_t v = tri.v[k];
-        lead_vertex_[lead_vertices] = v;
-        lead_vertices += mvertex_stamp_[v] != moving_stamp;
-        mvertex_stamp_[v] = moving_stamp;
+        m_.lead_vertex[lead_vertices] = v;
+        lead_vertices += s_.moving_vertex_stamp[v] != moving_stamp;
+        s_.moving_vertex_stamp[v] = moving_stamp;
         const std::uint32_t e = topo.triangle_edges[t][k];
-        if (medge_stamp_[e] != moving_stamp) {
-          medge_stamp_[e] = moving_stamp;
+        if (s_.moving_edge_stamp[e] != moving_stamp) {
+          s_.moving_edge_stamp[e] = moving_stamp;
           const Edge& edge = topo.edges[e];
-          const Vec3 a = mv_[edge.v[0]], b = mv_[edge.v[1]];
+          const Vec3 a = m_.vertices[edge.v[0]], b = m_.vertices[edge.v[1]];
           double rlo, rhi;
-          radial_extent(a, b, mrad_[edge.v[0]], mrad_[edge.v[1]], rlo, rhi);
-          lead_edge_.push_back({edge.v[0], edge.v[1], std::min(a.z, b.z), std::max(a.z, b.z), rlo, rhi,
-                                segment_arc(mphi_[edge.v[0]], mphi_[edge.v[1]], rlo, near_axis_)});
+          radial_extent(a, b, m_.radius[edge.v[0]], m_.radius[edge.v[1]], rlo, rhi);
+          m_.lead_edge.push_back({edge.v[0], edge.v[1], std::min(a.z, b.z), std::max(a.z, b.z), rlo, rhi,
+                                segment_arc(m_.phi[edge.v[0]], m_.phi[edge.v[1]], rlo, m_.near_axis)});
         }
       }
     }
     first = last;
   }
-  lead_vertex_.resize(lead_vertices);
-  vertex_index_.clear();
-  for (std::uint32_t i = 0; i < lead_vertex_.size(); ++i) {
-    const std::uint32_t v = lead_vertex_[i];
-    const double z = mv_[v].z;
-    vertex_index_.add(i, z, z, mrad_[v], mrad_[v], vertex_arc(mphi_[v], mrad_[v], near_axis_));
+  m_.lead_vertex.resize(lead_vertices);
+  m_.vertex_index.clear();
+  for (std::uint32_t i = 0; i < m_.lead_vertex.size(); ++i) {
+    const std::uint32_t v = m_.lead_vertex[i];
+    const double z = m_.vertices[v].z;
+    m_.vertex_index.add(i, z, z, m_.radius[v], m_.radius[v], vertex_arc(m_.phi[v], m_.radius[v], m_.near_axis));
   }
-  vertex_index_.build();
-  tri_index_.clear();
-  for (std::uint32_t i = 0; i < lead_tri_.size(); ++i) {
-    const Triangle& tri = topo.triangles[lead_tri_[i].id];
+  m_.vertex_index.build();
+  m_.tri_index.clear();
+  for (std::uint32_t i = 0; i < m_.lead_tri.size(); ++i) {
+    const Triangle& tri = topo.triangles[m_.lead_tri[i].id];
     // Radially from its xy box's distance from the axis (a lower bound) to the farthest corner
     // (radius is convex).
-    const double rhi = std::max({mrad_[tri.v[0]], mrad_[tri.v[1]], mrad_[tri.v[2]]});
-    const double rlo = triangle_min_radius(mv_[tri.v[0]], mv_[tri.v[1]], mv_[tri.v[2]]);
-    tri_index_.add(i, lead_tri_[i].zlo, lead_tri_[i].zhi, rlo, rhi, lead_tri_[i].arc);
+    const double rhi = std::max({m_.radius[tri.v[0]], m_.radius[tri.v[1]], m_.radius[tri.v[2]]});
+    const double rlo = triangle_min_radius(m_.vertices[tri.v[0]], m_.vertices[tri.v[1]], m_.vertices[tri.v[2]]);
+    m_.tri_index.add(i, m_.lead_tri[i].zlo, m_.lead_tri[i].zhi, rlo, rhi, m_.lead_tri[i].arc);
   }
-  tri_index_.build();
-  edge_index_.clear();
-  for (std::uint32_t i = 0; i < lead_edge_.size(); ++i) {
-    const LeadEdge& e = lead_edge_[i];
-    edge_index_.add(i, e.zlo, e.zhi, e.rlo, e.rhi, e.arc);
+  m_.tri_index.build();
+  m_.edge_index.clear();
+  for (std::uint32_t i = 0; i < m_.lead_edge.size(); ++i) {
+    const LeadEdge& e = m_.lead_edge[i];
+    m_.edge_index.add(i, e.zlo, e.zhi, e.rlo, e.rhi, e.arc);
   }
-  edge_index_.build();
+  m_.edge_index.build();
 }
 
 // Lower bound on the angle at which the leading features can meet anything inside `box`.
 double RotationSweep::bound_to(const Aabb& box) const {
-  if (!(mrho_.hi > 0.0)) return 0.0;
-  return angle_bound(std::max(box_distance(box, lead_box_), point_box_distance(cg_, box) - lead_radius_), mrho_.hi);
+  if (!(m_.rho_extent.hi > 0.0)) return 0.0;
+  return angle_bound(std::max(box_distance(box, m_.lead_box), point_box_distance(m_.cg, box) - m_.lead_radius), m_.rho_extent.hi);
 }
 
 // Stage 2: settled grains within the sphere the grain sweeps, with their bounds, in the order
 // they are visited.
 void RotationSweep::rank_candidates(const RotationAxis& axis, const ContactSet& touching) {
-  const Aabb ball = Aabb{axis.origin, axis.origin}.expanded(reach_ + tol_);
+  const Aabb ball = Aabb{axis.origin, axis.origin}.expanded(m_.reach + m_.tol);
   candidates_.clear();
   view_.search(ball, candidates_);
   stats_.candidate_grains += candidates_.size();
@@ -316,13 +316,13 @@ void RotationSweep::rank_candidates(const RotationAxis& axis, const ContactSet& 
 // Floor and side walls (planes n . x = c, in the frame n' . x' = c - n . origin).
 void RotationSweep::sweep_planes(double& best, bool& found, SweepResult& result) const {
   auto plane = [&](Vec3 n, double c, ContactKind kind, std::uint32_t other) {
-    const Vec3 nf = frame_.dir(n);
-    const double cf = c - kern::dot(n, frame_.origin);
-    // Every vertex stays within reach_ of the pivot: a plane farther than that (and the
+    const Vec3 nf = m_.frame.dir(n);
+    const double cf = c - kern::dot(n, m_.frame.origin);
+    // Every vertex stays within m_.reach of the pivot: a plane farther than that (and the
     // tolerance) cannot be met, the usual case for the side walls.
-    if (std::fabs(cf) > reach_ + tol_) return;
-    for (std::uint32_t v : lead_vertex_all_) {
-      const kern::RotationHit h = kern::rotation_point_plane(mv_[v], nf, cf, 1.0, best);
+    if (std::fabs(cf) > m_.reach + m_.tol) return;
+    for (std::uint32_t v : m_.lead_vertex_all) {
+      const kern::RotationHit h = kern::rotation_point_plane(m_.vertices[v], nf, cf, 1.0, best);
       if (h.angle < best || (!found && h.angle <= best)) {
         best = h.angle;
         found = true;
@@ -368,10 +368,10 @@ void RotationSweep::flush(double& best, bool& found) {
     }
     block.size = 0;
   };
-  point_triangle(point_triangle_, 1.0);
-  point_triangle(triangle_point_, -1.0);
-  if (!edge_edge_.empty()) {
-    LaneBlock<15>& block = edge_edge_;
+  point_triangle(pairs_.point_triangle, 1.0);
+  point_triangle(pairs_.triangle_point, -1.0);
+  if (!pairs_.edge_edge.empty()) {
+    LaneBlock<15>& block = pairs_.edge_edge;
     const std::size_t n = block.padded();
     const auto& c = block.column;
     const kern::EdgeEdgeLanes lanes{c[0], c[1], c[2],  c[3],  c[4],  c[5],  c[6], c[7],
@@ -397,18 +397,18 @@ void RotationSweep::flush(double& best, bool& found) {
 void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& found) {
   const GrainView gv = store_.view(c.id);
   const Topology& topo = gv.mesh();
-  const Frame& f = frame_;
-  const double tol = tol_;
+  const Frame& f = m_.frame;
+  const double tol = m_.tol;
   const Vec3 o = c.offset;
   next_stamp();
-  const Aabb ball = Aabb{f.origin, f.origin}.expanded(reach_ + tol);
+  const Aabb ball = Aabb{f.origin, f.origin}.expanded(m_.reach + tol);
   // Settled vertices are taken into the frame when first needed.
   auto vertex = [&](std::uint32_t i) {
-    if (ready_[i] != stamp_) {
-      ready_[i] = stamp_;
-      sv_[i] = f.to(gv.vertex(i) + o);
-      srad_[i] = radius(sv_[i]);
-      sphi_[i] = kern::atan2_approx(sv_[i].y, sv_[i].x);
+    if (s_.ready[i] != s_.stamp) {
+      s_.ready[i] = s_.stamp;
+      s_.vertices[i] = f.to(gv.vertex(i) + o);
+      s_.radius[i] = radius(s_.vertices[i]);
+      s_.phi[i] = kern::atan2_approx(s_.vertices[i].y, s_.vertices[i].x);
     }
   };
   auto make_room = [&](auto& block) {
@@ -425,7 +425,7 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
     if (!pb.overlaps(ball)) continue;
     const Vec3 centre = f.to(0.5 * (pb.lo + pb.hi));
     const double r = 0.5 * kern::norm(pb.hi - pb.lo) + tol;
-    if (centre.z + r < mz_.lo || centre.z - r > mz_.hi || radius(centre) - r > mrho_.hi) continue;
+    if (centre.z + r < m_.z_extent.lo || centre.z - r > m_.z_extent.hi || radius(centre) - r > m_.rho_extent.hi) continue;
     if (bound_to(pb) > best) continue;
     ++stats_.patches_visited;
     for (std::uint32_t st = p * per, end = std::min(triangles, (p + 1) * per); st < end; ++st) {
@@ -433,67 +433,67 @@ void RotationSweep::gather_grain(const CandidateGrain& c, double& best, bool& fo
       vertex(tri.v[0]);
       vertex(tri.v[1]);
       vertex(tri.v[2]);
-      const Vec3 a = sv_[tri.v[0]], b = sv_[tri.v[1]], d = sv_[tri.v[2]];
+      const Vec3 a = s_.vertices[tri.v[0]], b = s_.vertices[tri.v[1]], d = s_.vertices[tri.v[2]];
       Extent tz;
       tz.grow(a.z);
       tz.grow(b.z);
       tz.grow(d.z);
-      if (!tz.overlaps(mz_, tol)) continue;
+      if (!tz.overlaps(m_.z_extent, tol)) continue;
       // Can the turning grain move into this face anywhere? (v . n linear over the face.)
       const Vec3 n = f.dir(gv.normal(st));
       const double into = std::min({-a.y * n.x + a.x * n.y, -b.y * n.x + b.x * n.y, -d.y * n.x + d.x * n.y});
       if (!(into < tol)) continue;
-      const double tri_rho = std::max({srad_[tri.v[0]], srad_[tri.v[1]], srad_[tri.v[2]]});
-      const AngularArc tri_arc = triangle_arc(tri, srad_, sphi_, near_axis_);
+      const double tri_rho = std::max({s_.radius[tri.v[0]], s_.radius[tri.v[1]], s_.radius[tri.v[2]]});
+      const AngularArc tri_arc = triangle_arc(tri, s_.radius, s_.phi, m_.near_axis);
       // Moving vertices against this face: in its axial range, not farther from the axis than
       // its farthest corner nor nearer than its xy box, on an arc that reaches it.
-      vertex_index_.visit({tz.lo, tz.hi, triangle_min_radius(a, b, d), tri_rho, tri_arc}, tol, best + kArcSlack, [&](std::uint32_t i) {
-        const std::uint32_t v = lead_vertex_[i];
-        make_room(point_triangle_);
-        point_triangle_.push(mv_[v], a, b, d);
+      m_.vertex_index.visit({tz.lo, tz.hi, triangle_min_radius(a, b, d), tri_rho, tri_arc}, tol, best + kArcSlack, [&](std::uint32_t i) {
+        const std::uint32_t v = m_.lead_vertex[i];
+        make_room(pairs_.point_triangle);
+        pairs_.point_triangle.push(m_.vertices[v], a, b, d);
         ++stats_.point_triangle_pairs;
       });
       // Its vertices against the leading moving faces (the vertex turns the other way relative
       // to them), and its edges against the leading moving edges.
       for (int k = 0; k < 3; ++k) {
         const std::uint32_t sv = tri.v[k];
-        if (vertex_stamp_[sv] != stamp_) {
-          vertex_stamp_[sv] = stamp_;
-          const Vec3 q = sv_[sv];
-          if (q.z >= mz_.lo - tol && q.z <= mz_.hi + tol && srad_[sv] <= mrho_.hi + tol) {
-            const AngularArc q_arc = vertex_arc(sphi_[sv], srad_[sv], near_axis_);
-            tri_index_.visit({q.z, q.z, srad_[sv], srad_[sv], q_arc}, tol, best + kArcSlack, [&](std::uint32_t i) {
-              const Triangle& m = moving_topology_->triangles[lead_tri_[i].id];
-              make_room(triangle_point_);
-              triangle_point_.push(q, mv_[m.v[0]], mv_[m.v[1]], mv_[m.v[2]]);
+        if (s_.vertex_stamp[sv] != s_.stamp) {
+          s_.vertex_stamp[sv] = s_.stamp;
+          const Vec3 q = s_.vertices[sv];
+          if (q.z >= m_.z_extent.lo - tol && q.z <= m_.z_extent.hi + tol && s_.radius[sv] <= m_.rho_extent.hi + tol) {
+            const AngularArc q_arc = vertex_arc(s_.phi[sv], s_.radius[sv], m_.near_axis);
+            m_.tri_index.visit({q.z, q.z, s_.radius[sv], s_.radius[sv], q_arc}, tol, best + kArcSlack, [&](std::uint32_t i) {
+              const Triangle& m = m_.topology->triangles[m_.lead_tri[i].id];
+              make_room(pairs_.triangle_point);
+              pairs_.triangle_point.push(q, m_.vertices[m.v[0]], m_.vertices[m.v[1]], m_.vertices[m.v[2]]);
               ++stats_.triangle_point_pairs;
             });
           }
         }
         const std::uint32_t se = topo.triangle_edges[st][k];
-        if (edge_stamp_[se] != stamp_) {
-          edge_stamp_[se] = stamp_;
+        if (s_.edge_stamp[se] != s_.stamp) {
+          s_.edge_stamp[se] = s_.stamp;
           const Edge& e = topo.edges[se];
-          const Vec3 n0 = sv_[e.v[0]], n1 = sv_[e.v[1]];
+          const Vec3 n0 = s_.vertices[e.v[0]], n1 = s_.vertices[e.v[1]];
           Extent ez;
           ez.grow(n0.z);
           ez.grow(n1.z);
-          if (!ez.overlaps(mz_, tol)) continue;
+          if (!ez.overlaps(m_.z_extent, tol)) continue;
           Extent er;
-          radial_extent(n0, n1, srad_[e.v[0]], srad_[e.v[1]], er.lo, er.hi);
-          if (!er.overlaps(mrho_, tol)) continue;
+          radial_extent(n0, n1, s_.radius[e.v[0]], s_.radius[e.v[1]], er.lo, er.hi);
+          if (!er.overlaps(m_.rho_extent, tol)) continue;
           const Vec3 bn = f.dir(gv.normal(e.tri[0]) + gv.normal(e.tri[1]));
-          const AngularArc e_arc = segment_arc(sphi_[e.v[0]], sphi_[e.v[1]], er.lo, near_axis_);
-          edge_index_.visit({ez.lo, ez.hi, er.lo, er.hi, e_arc}, tol, best + kArcSlack, [&](std::uint32_t i) {
-            const LeadEdge& me = lead_edge_[i];
-            make_room(edge_edge_);
-            edge_edge_.push(mv_[me.v0], mv_[me.v1], n0, n1, bn);
+          const AngularArc e_arc = segment_arc(s_.phi[e.v[0]], s_.phi[e.v[1]], er.lo, m_.near_axis);
+          m_.edge_index.visit({ez.lo, ez.hi, er.lo, er.hi, e_arc}, tol, best + kArcSlack, [&](std::uint32_t i) {
+            const LeadEdge& me = m_.lead_edge[i];
+            make_room(pairs_.edge_edge);
+            pairs_.edge_edge.push(m_.vertices[me.v0], m_.vertices[me.v1], n0, n1, bn);
             ++stats_.edge_edge_pairs;
           });
         }
       }
     }
-    if (point_triangle_.size + triangle_point_.size + edge_edge_.size >= kEarlyFlush) flush(best, found);
+    if (pairs_.point_triangle.size + pairs_.triangle_point.size + pairs_.edge_edge.size >= kEarlyFlush) flush(best, found);
   }
   flush(best, found);
 }
@@ -532,10 +532,10 @@ SweepResult RotationSweep::sweep(const FallingGrain& grain, const RotationAxis& 
   sweep_planes(best, found, result);
 
   rank_candidates(axis, touching);
-  sv_.resize(store_.max_vertices());
-  srad_.resize(store_.max_vertices());
-  sphi_.resize(store_.max_vertices());
-  if (ready_.size() != store_.max_vertices()) ready_.assign(store_.max_vertices(), 0);
+  s_.vertices.resize(store_.max_vertices());
+  s_.radius.resize(store_.max_vertices());
+  s_.phi.resize(store_.max_vertices());
+  if (s_.ready.size() != store_.max_vertices()) s_.ready.assign(store_.max_vertices(), 0);
   // Most turns end within a facet or two (docs/performance.md): first try up to first_try, with
   // only the moving patches that can meet a grain by then. A contact found is the first contact
   // (any contact below first_try involves those patches); if there is none, the full sweep.
@@ -568,8 +568,8 @@ SweepResult RotationSweep::sweep(const FallingGrain& grain, const RotationAxis& 
     // What could change this result: a grain in the region the grain sweeps up to the angle found
     // (every point moves at most reach x angle), not everywhere in the query sphere.
     Aabb swept;
-    for (std::size_t i = 0; i < mv_.size(); ++i) swept.grow(grain.vertex(static_cast<std::uint32_t>(i)));
-    view_.record(swept.expanded(reach_ * std::min(best, 2.0) + tol_));
+    for (std::size_t i = 0; i < m_.vertices.size(); ++i) swept.grow(grain.vertex(static_cast<std::uint32_t>(i)));
+    view_.record(swept.expanded(m_.reach * std::min(best, 2.0) + m_.tol));
   }
   result.angle = found ? best : std::numeric_limits<double>::infinity();
   return result;

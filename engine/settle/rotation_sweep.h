@@ -158,43 +158,53 @@ class RotationSweep {
     AngularArc arc;
   };
   static_assert(sizeof(LeadEdge) == 64, "one cache line a leading edge");
-  Frame frame_;
-  double size_ = 0.0, tol_ = 0.0, near_axis_ = 0.0;
-  std::vector<Vec3> mv_;      // all vertices
-  std::vector<double> mrad_;  // their distance from the axis
-  std::vector<double> mphi_;  // and angle about it (taken when the vertex is first indexed)
-  std::vector<std::uint32_t> mphi_stamp_;
-  std::uint32_t mphi_stamp_value_ = 0;
-  std::vector<std::uint32_t> leading_;          // faces that turn outwards somewhere, ascending
-  std::vector<std::uint32_t> lead_vertex_all_;  // their vertices (the floor and walls sweep these)
-  std::vector<LeadTriangle> lead_tri_;  // the indexed ones of those faces (index_leading)
-  const Topology* moving_topology_ = nullptr;  // the grain in motion's (settled grains may differ)
-  std::vector<std::uint32_t> lead_vertex_;
-  std::vector<LeadEdge> lead_edge_;
-  AxialIndex vertex_index_, tri_index_, edge_index_;  // indices into the lead_* lists
-  Extent mz_, mrho_;           // axial and radial extent of the leading vertices
-  Aabb lead_box_;              // their world bounding box
-  Vec3 cg_{};
-  double lead_radius_ = 0.0;   // their largest distance from the CG
-  double bound_slack_ = 0.0;   // mm
-  double enough_ = -1.0;       // sweep()'s `enough`
-  double reach_ = 0.0;         // largest distance of a vertex from the pivot
+  // The moving grain's data of a sweep (prepare_moving, index_leading).
+  struct Moving {
+    Frame frame;
+    double size = 0.0, tol = 0.0, near_axis = 0.0;
+    std::vector<Vec3> vertices;  // all vertices
+    std::vector<double> radius;  // their distance from the axis
+    std::vector<double> phi;     // and angle about it (taken when the vertex is first indexed)
+    std::vector<std::uint32_t> phi_stamp;
+    std::uint32_t phi_stamp_value = 0;
+    std::vector<std::uint32_t> leading;          // faces that turn outwards somewhere, ascending
+    std::vector<std::uint32_t> lead_vertex_all;  // their vertices (the floor and walls sweep these)
+    std::vector<LeadTriangle> lead_tri;          // the indexed ones of those faces (index_leading)
+    const Topology* topology = nullptr;          // the grain in motion's (settled grains may differ)
+    std::vector<std::uint32_t> lead_vertex;
+    std::vector<LeadEdge> lead_edge;
+    AxialIndex vertex_index, tri_index, edge_index;  // indices into the lead_* lists
+    Extent z_extent, rho_extent;  // axial and radial extent of the leading vertices
+    Aabb lead_box;                // their world bounding box
+    Vec3 cg{};
+    double lead_radius = 0.0;  // their largest distance from the CG
+    double bound_slack = 0.0;  // mm
+    double reach = 0.0;        // largest distance of a vertex from the pivot
+  };
+  Moving m_;
+  double enough_ = -1.0;  // sweep()'s `enough`
 
   // Stage 2.
   std::vector<CandidateGrain> candidates_;
   std::vector<Ranked> ranked_;
 
   // Stage 3: the settled grain being visited, in the frame.
-  std::vector<Vec3> sv_;
-  std::vector<double> srad_, sphi_;
-  std::vector<std::uint32_t> ready_;  // stamp: vertex already in the frame
-  std::vector<std::uint32_t> vertex_stamp_, edge_stamp_, mvertex_stamp_, medge_stamp_;
-  std::uint32_t stamp_ = 0;
+  struct Visit {
+    std::vector<Vec3> vertices;
+    std::vector<double> radius, phi;
+    std::vector<std::uint32_t> ready;  // stamp: vertex already in the frame
+    std::vector<std::uint32_t> vertex_stamp, edge_stamp, moving_vertex_stamp, moving_edge_stamp;
+    std::uint32_t stamp = 0;
+  };
+  Visit s_;
 
   // Stage 4: gathered pairs. Moving point vs settled triangle (sense +1), settled point vs
   // moving triangle (sense -1), moving edge vs settled edge with the settled outward direction.
-  LaneBlock<12> point_triangle_, triangle_point_;
-  LaneBlock<15> edge_edge_;
+  struct Gathered {
+    LaneBlock<12> point_triangle, triangle_point;
+    LaneBlock<15> edge_edge;
+  };
+  Gathered pairs_;
 };
 
 }  // namespace s3d

@@ -56,6 +56,175 @@ struct Sets {
 
 }  // namespace
 
+// Row i of level l: its diagonal entry and a visit of its off-diagonal ones.
+Buffer<double> AggregationMultigrid::diagonal_of(std::size_t l) const {
+  if (l == 0) {
+    Buffer<double> d(fine_.size());
+    fine_.diagonal(d);
+    return d;
+  }
+  return levels_[l]->a.diagonal();
+}
+
+template <class F>
+void AggregationMultigrid::visit_row(std::size_t l, std::size_t i, const F& f) const {
+  if (l == 0) {
+    fine_.for_each_off_diagonal(i, [&](std::uint32_t j, double v) { f(j, v); });
+    return;
+  }
+  const CsrMatrix& a = levels_[l]->a;
+  for (std::uint64_t k = a.row_start[i]; k < a.row_start[i + 1]; ++k)
+    if (a.column[k] != i) f(a.column[k], a.value[k]);
+}
+
+// The smoother's data of level l: the inverse diagonal, and the Chebyshev bound (Gershgorin's,
+// max_i sum_j |a_ij| / a_ii, safe for any matrix and close for these diagonally dominant ones:
+// about 2 for a Laplacian); and the level's work vectors.
+void AggregationMultigrid::prepare_smoother(std::size_t l, const Buffer<double>& d) {
+  Level& lv = *levels_[l];
+  lv.inv_diagonal.resize(lv.n);
+  Buffer<double> row_bound(lv.n, 0.0);
+  for_blocks(lv.n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      if (!(d[i] > 0.0)) throw std::logic_error("multigrid: a row without a positive diagonal");
+      lv.inv_diagonal[i] = 1.0 / d[i];
+      double s = d[i];
+      visit_row(l, i, [&](std::uint32_t, double v) { s += std::abs(v); });
+      row_bound[i] = s / d[i];
+    }
+  });
+  lv.lambda_max = *std::max_element(row_bound.begin(), row_bound.end());
+  MultigridLevelInfo info;
+  info.unknowns = lv.n;
+  info.nonzeros = l == 0 ? 0 : lv.a.column.size();
+  info.lambda_max = lv.lambda_max;
+  info_.push_back(info);
+  lv.residual.resize(lv.n);
+  lv.step.resize(lv.n);
+  lv.product.resize(lv.n);
+}
+
+// Aggregates of level l (to_coarse, isolated, block_shift); returns their number. Unknowns
+// without couplings (a face in a one-voxel throat, say) are solved exactly on their own level
+// and take no part in the coarser ones. Aggregates: unknowns of one 2 x 2 x 2 block joined
+// through couplings inside the block; where that hardly shrinks the level (pieces of narrow
+// pores, each alone in its block), blocks of 4^3, 8^3, ... cells.
+std::size_t AggregationMultigrid::aggregate(std::size_t l, const Buffer<double>& d) {
+  Level& lv = *levels_[l];
+  std::vector<std::uint8_t> coupled(lv.n, 0);
+  for_blocks(lv.n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) visit_row(l, i, [&](std::uint32_t, double v) { coupled[i] |= v != 0.0; });
+  });
+  for (std::size_t i = 0; i < lv.n; ++i)
+    if (!coupled[i]) lv.isolated.push_back(static_cast<std::uint32_t>(i));
+  std::size_t coarse_n = 0;
+  for (int shift = 1; shift <= 8; ++shift) {
+    Sets sets(lv.n);
+    for (std::size_t i = 0; i < lv.n; ++i) {
+      const GridCell& bi = lv.block[i];
+      const GridCell key{bi[0] >> shift, bi[1] >> shift, bi[2] >> shift};
+      visit_row(l, i, [&](std::uint32_t j, double v) {
+        const GridCell& bj = lv.block[j];
+        if (j < i && GridCell{bj[0] >> shift, bj[1] >> shift, bj[2] >> shift} == key &&
+            std::abs(v) > options_.coupling_threshold * std::sqrt(d[i] * d[j]))
+          sets.join(static_cast<std::uint32_t>(i), j);
+      });
+    }
+    lv.to_coarse.assign(lv.n, kNoAggregate);
+    Buffer<std::uint32_t> id(lv.n, kNoAggregate);
+    coarse_n = 0;
+    for (std::size_t i = 0; i < lv.n; ++i) {
+      if (!coupled[i]) continue;
+      const std::uint32_t root = sets.find(static_cast<std::uint32_t>(i));
+      if (id[root] == kNoAggregate) id[root] = static_cast<std::uint32_t>(coarse_n++);
+      lv.to_coarse[i] = id[root];
+    }
+    lv.block_shift = shift;
+    if (coarse_n * 4 < (lv.n - lv.isolated.size()) * 3) break;  // shrinks by a quarter at least
+  }
+  return coarse_n;
+}
+
+// The last level: a dense LDLT factorisation.
+void AggregationMultigrid::factor_directly(std::size_t l, const Buffer<double>& d) {
+  Level& lv = *levels_[l];
+  if (lv.n > 20000) throw std::runtime_error("multigrid: aggregation stalled at " + std::to_string(lv.n) + " unknowns");
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(lv.n), static_cast<Eigen::Index>(lv.n));
+  for (std::size_t i = 0; i < lv.n; ++i) {
+    dense(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i)) = d[i];
+    visit_row(l, i, [&](std::uint32_t j, double v) { dense(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) += v; });
+  }
+  lv.direct = std::make_unique<Eigen::LDLT<Eigen::MatrixXd>>(dense);
+  lv.to_coarse.clear();
+  lv.isolated.clear();
+}
+
+// The level below l: the Galerkin product of piecewise-constant aggregation, A_c(I, J) = sum
+// over i in I, j in J of a_ij. Each coarse row is summed by one task, in member and entry order.
+std::unique_ptr<AggregationMultigrid::Level> AggregationMultigrid::galerkin_level(std::size_t l, const Buffer<double>& d,
+                                                                                  std::size_t coarse_n) {
+  Level& lv = *levels_[l];
+  // Members of each aggregate, in order.
+  lv.member_start.assign(coarse_n + 1, 0);
+  for (std::uint32_t c : lv.to_coarse)
+    if (c != kNoAggregate) ++lv.member_start[c + 1];
+  std::partial_sum(lv.member_start.begin(), lv.member_start.end(), lv.member_start.begin());
+  lv.members.resize(lv.n - lv.isolated.size());
+  {
+    Buffer<std::uint64_t> next(lv.member_start.begin(), lv.member_start.end() - 1);
+    for (std::size_t i = 0; i < lv.n; ++i)
+      if (lv.to_coarse[i] != kNoAggregate) lv.members[next[lv.to_coarse[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  auto coarse = std::make_unique<Level>();
+  coarse->n = coarse_n;
+  coarse->block.resize(coarse_n);
+  CsrMatrix& ac = coarse->a;
+  ac.rows = static_cast<std::uint32_t>(coarse_n);
+  std::vector<std::vector<std::pair<std::uint32_t, double>>> rows(coarse_n);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, coarse_n, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::vector<std::pair<std::uint32_t, double>> entries;
+    for (std::size_t c = r.begin(); c != r.end(); ++c) {
+      entries.clear();
+      for (std::uint64_t m = lv.member_start[c]; m < lv.member_start[c + 1]; ++m) {
+        const std::uint32_t i = lv.members[m];
+        entries.emplace_back(static_cast<std::uint32_t>(c), d[i]);
+        visit_row(l, i, [&](std::uint32_t j, double v) { entries.emplace_back(lv.to_coarse[j], v); });  // j is coupled
+      }
+      std::stable_sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      auto& row = rows[c];
+      for (const auto& [col, v] : entries) {
+        if (!row.empty() && row.back().first == col) row.back().second += v;
+        else row.emplace_back(col, v);
+      }
+      const GridCell& b = lv.block[lv.members[lv.member_start[c]]];
+      coarse->block[c] = {b[0] >> lv.block_shift, b[1] >> lv.block_shift, b[2] >> lv.block_shift};
+    }
+  });
+  ac.row_start.assign(coarse_n + 1, 0);
+  for (std::size_t c = 0; c < coarse_n; ++c) ac.row_start[c + 1] = ac.row_start[c] + rows[c].size();
+  ac.column.resize(ac.row_start.back());
+  ac.value.resize(ac.row_start.back());
+  for_blocks(coarse_n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t c = b; c < e; ++c) {
+      std::uint64_t k = ac.row_start[c];
+      for (const auto& [col, v] : rows[c]) {
+        ac.column[k] = col;
+        ac.value[k++] = v;
+      }
+    }
+  });
+  // K-cycle work vectors on the coarse levels.
+  coarse->k1.resize(coarse_n);
+  coarse->k2.resize(coarse_n);
+  coarse->k3.resize(coarse_n);
+  coarse->k4.resize(coarse_n);
+  coarse->k5.resize(coarse_n);
+  coarse->rhs.resize(coarse_n);
+  coarse->correction.resize(coarse_n);
+  std::vector<GridCell>().swap(lv.block);
+  return coarse;
+}
+
 AggregationMultigrid::AggregationMultigrid(const GridOperator& fine, const MultigridOptions& options)
     : fine_(fine), options_(options) {
   // Level 0: the fine operator's diagonal and cells.
@@ -66,172 +235,18 @@ AggregationMultigrid::AggregationMultigrid(const GridOperator& fine, const Multi
     for (std::size_t i = b; i < e; ++i) first->block[i] = fine.cell(i);
   });
   levels_.push_back(std::move(first));
-
-  // Row i of level l: its diagonal entry and a visit of its off-diagonal ones.
-  auto diagonal_of = [&](std::size_t l) {
-    if (l == 0) {
-      Buffer<double> d(fine_.size());
-      fine_.diagonal(d);
-      return d;
-    }
-    return levels_[l]->a.diagonal();
-  };
-  auto visit_row = [&](std::size_t l, std::size_t i, const auto& f) {
-    if (l == 0) {
-      fine_.for_each_off_diagonal(i, [&](std::uint32_t j, double v) { f(j, v); });
-      return;
-    }
-    const CsrMatrix& a = levels_[l]->a;
-    for (std::uint64_t k = a.row_start[i]; k < a.row_start[i + 1]; ++k)
-      if (a.column[k] != i) f(a.column[k], a.value[k]);
-  };
-
   for (std::size_t l = 0;; ++l) {
-    Level& lv = *levels_[l];
     const Buffer<double> d = diagonal_of(l);
-    lv.inv_diagonal.resize(lv.n);
-    // Chebyshev bound: Gershgorin's, max_i sum_j |a_ij| / a_ii, safe for any matrix and close
-    // for these diagonally dominant ones (about 2 for a Laplacian).
-    Buffer<double> row_bound(lv.n, 0.0);
-    for_blocks(lv.n, [&](std::size_t b, std::size_t e) {
-      for (std::size_t i = b; i < e; ++i) {
-        if (!(d[i] > 0.0)) throw std::logic_error("multigrid: a row without a positive diagonal");
-        lv.inv_diagonal[i] = 1.0 / d[i];
-        double s = d[i];
-        visit_row(l, i, [&](std::uint32_t, double v) { s += std::abs(v); });
-        row_bound[i] = s / d[i];
-      }
-    });
-    lv.lambda_max = *std::max_element(row_bound.begin(), row_bound.end());
-    MultigridLevelInfo info;
-    info.unknowns = lv.n;
-    info.nonzeros = l == 0 ? 0 : lv.a.column.size();
-    info.lambda_max = lv.lambda_max;
-    info_.push_back(info);
-    lv.residual.resize(lv.n);
-    lv.step.resize(lv.n);
-    lv.product.resize(lv.n);
-
-    const bool last = lv.n <= options_.coarsest_size;
-    std::size_t coarse_n = 0;
-    if (!last) {
-      // Unknowns without couplings (a face in a one-voxel throat, say) are solved exactly on
-      // their own level and take no part in the coarser ones.
-      std::vector<std::uint8_t> coupled(lv.n, 0);
-      for_blocks(lv.n, [&](std::size_t b, std::size_t e) {
-        for (std::size_t i = b; i < e; ++i) visit_row(l, i, [&](std::uint32_t, double v) { coupled[i] |= v != 0.0; });
-      });
-      for (std::size_t i = 0; i < lv.n; ++i)
-        if (!coupled[i]) lv.isolated.push_back(static_cast<std::uint32_t>(i));
-      // Aggregates: unknowns of one 2 x 2 x 2 block joined through couplings inside the block; where
-      // that hardly shrinks the level (pieces of narrow pores, each alone in its block), blocks of
-      // 4^3, 8^3, ... cells.
-      for (int shift = 1; shift <= 8; ++shift) {
-        Sets sets(lv.n);
-        for (std::size_t i = 0; i < lv.n; ++i) {
-          const GridCell& bi = lv.block[i];
-          const GridCell key{bi[0] >> shift, bi[1] >> shift, bi[2] >> shift};
-          visit_row(l, i, [&](std::uint32_t j, double v) {
-            const GridCell& bj = lv.block[j];
-            if (j < i && GridCell{bj[0] >> shift, bj[1] >> shift, bj[2] >> shift} == key &&
-                std::abs(v) > options_.coupling_threshold * std::sqrt(d[i] * d[j]))
-              sets.join(static_cast<std::uint32_t>(i), j);
-          });
-        }
-        lv.to_coarse.assign(lv.n, kNoAggregate);
-        Buffer<std::uint32_t> id(lv.n, kNoAggregate);
-        coarse_n = 0;
-        for (std::size_t i = 0; i < lv.n; ++i) {
-          if (!coupled[i]) continue;
-          const std::uint32_t root = sets.find(static_cast<std::uint32_t>(i));
-          if (id[root] == kNoAggregate) id[root] = static_cast<std::uint32_t>(coarse_n++);
-          lv.to_coarse[i] = id[root];
-        }
-        lv.block_shift = shift;
-        if (coarse_n * 4 < (lv.n - lv.isolated.size()) * 3) break;  // shrinks by a quarter at least
-      }
-    }
+    prepare_smoother(l, d);
+    const std::size_t n = levels_[l]->n;
+    const bool last = n <= options_.coarsest_size;
+    const std::size_t coarse_n = last ? 0 : aggregate(l, d);
     // Stop where the level is small, or where aggregation no longer shrinks it much.
-    if (last || coarse_n == 0 || coarse_n * 10 > lv.n * 9) {
-      if (lv.n > 20000)
-        throw std::runtime_error("multigrid: aggregation stalled at " + std::to_string(lv.n) + " unknowns");
-      Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(lv.n), static_cast<Eigen::Index>(lv.n));
-      for (std::size_t i = 0; i < lv.n; ++i) {
-        dense(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i)) = d[i];
-        visit_row(l, i, [&](std::uint32_t j, double v) {
-          dense(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) += v;
-        });
-      }
-      lv.direct = std::make_unique<Eigen::LDLT<Eigen::MatrixXd>>(dense);
-      lv.to_coarse.clear();
-      lv.isolated.clear();
+    if (last || coarse_n == 0 || coarse_n * 10 > n * 9) {
+      factor_directly(l, d);
       break;
     }
-
-    // Members of each aggregate, in order.
-    lv.member_start.assign(coarse_n + 1, 0);
-    for (std::uint32_t c : lv.to_coarse)
-      if (c != kNoAggregate) ++lv.member_start[c + 1];
-    std::partial_sum(lv.member_start.begin(), lv.member_start.end(), lv.member_start.begin());
-    lv.members.resize(lv.n - lv.isolated.size());
-    {
-      Buffer<std::uint64_t> next(lv.member_start.begin(), lv.member_start.end() - 1);
-      for (std::size_t i = 0; i < lv.n; ++i)
-        if (lv.to_coarse[i] != kNoAggregate) lv.members[next[lv.to_coarse[i]]++] = static_cast<std::uint32_t>(i);
-    }
-
-    // The Galerkin product of piecewise-constant aggregation: A_c(I, J) = sum over i in I, j in J
-    // of a_ij. Each coarse row is summed by one task, in member and entry order.
-    auto coarse = std::make_unique<Level>();
-    coarse->n = coarse_n;
-    coarse->block.resize(coarse_n);
-    CsrMatrix& ac = coarse->a;
-    ac.rows = static_cast<std::uint32_t>(coarse_n);
-    std::vector<std::vector<std::pair<std::uint32_t, double>>> rows(coarse_n);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, coarse_n, 256), [&](const tbb::blocked_range<std::size_t>& r) {
-      std::vector<std::pair<std::uint32_t, double>> entries;
-      for (std::size_t c = r.begin(); c != r.end(); ++c) {
-        entries.clear();
-        for (std::uint64_t m = lv.member_start[c]; m < lv.member_start[c + 1]; ++m) {
-          const std::uint32_t i = lv.members[m];
-          entries.emplace_back(static_cast<std::uint32_t>(c), d[i]);
-          visit_row(l, i, [&](std::uint32_t j, double v) { entries.emplace_back(lv.to_coarse[j], v); });  // j is coupled
-        }
-        std::stable_sort(entries.begin(), entries.end(),
-                         [](const auto& a, const auto& b) { return a.first < b.first; });
-        auto& row = rows[c];
-        for (const auto& [col, v] : entries) {
-          if (!row.empty() && row.back().first == col) row.back().second += v;
-          else row.emplace_back(col, v);
-        }
-        const GridCell& b = lv.block[lv.members[lv.member_start[c]]];
-        coarse->block[c] = {b[0] >> lv.block_shift, b[1] >> lv.block_shift, b[2] >> lv.block_shift};
-      }
-    });
-    ac.row_start.assign(coarse_n + 1, 0);
-    for (std::size_t c = 0; c < coarse_n; ++c) ac.row_start[c + 1] = ac.row_start[c] + rows[c].size();
-    ac.column.resize(ac.row_start.back());
-    ac.value.resize(ac.row_start.back());
-    for_blocks(coarse_n, [&](std::size_t b, std::size_t e) {
-      for (std::size_t c = b; c < e; ++c) {
-        std::uint64_t k = ac.row_start[c];
-        for (const auto& [col, v] : rows[c]) {
-          ac.column[k] = col;
-          ac.value[k++] = v;
-        }
-      }
-    });
-    std::vector<std::vector<std::pair<std::uint32_t, double>>>().swap(rows);
-    // K-cycle work vectors on the coarse levels.
-    coarse->k1.resize(coarse_n);
-    coarse->k2.resize(coarse_n);
-    coarse->k3.resize(coarse_n);
-    coarse->k4.resize(coarse_n);
-    coarse->k5.resize(coarse_n);
-    coarse->rhs.resize(coarse_n);
-    coarse->correction.resize(coarse_n);
-    std::vector<GridCell>().swap(lv.block);
-    levels_.push_back(std::move(coarse));
+    levels_.push_back(galerkin_level(l, d, coarse_n));
   }
 }
 

@@ -66,6 +66,14 @@ class AggregationMultigrid {
   struct Level;
   void cycle(std::size_t level, std::span<const double> r, std::span<double> z) const;
   void coarse_correction(std::size_t level, std::span<const double> r, std::span<double> z) const;
+  // Set-up, level by level (the constructor).
+  Buffer<double> diagonal_of(std::size_t l) const;
+  template <class F>
+  void visit_row(std::size_t l, std::size_t i, const F& f) const;
+  void prepare_smoother(std::size_t l, const Buffer<double>& d);
+  std::size_t aggregate(std::size_t l, const Buffer<double>& d);
+  void factor_directly(std::size_t l, const Buffer<double>& d);
+  std::unique_ptr<Level> galerkin_level(std::size_t l, const Buffer<double>& d, std::size_t coarse_n);
   const GridOperator& fine_;
   MultigridOptions options_;
   std::vector<std::unique_ptr<Level>> levels_;
