@@ -135,35 +135,42 @@ std::string python_names(const std::string& message, const char* voxel_keyword =
   return out;
 }
 
-[[noreturn]] void raise_scene_error(std::string message, const char* voxel_keyword = "voxel") {
-  message = python_names(message, voxel_keyword);
-  // A dict has no lines worth naming: "<dict>:12: key: ..." becomes "<dict>: key: ...".
-  if (message.rfind("<dict>:", 0) == 0) {
-    std::size_t end = 7;
-    while (end < message.size() && std::isdigit(static_cast<unsigned char>(message[end]))) ++end;
-    if (end > 7 && end < message.size() && message[end] == ':') message.erase(6, end - 6);
-  }
-  py::object error = py::reinterpret_borrow<py::object>(scene_error_type)(message);
-  std::string file, key, what = message;
+// The parts of an error without a location (pack files, options): "FILE: KEY: WHAT" as far as
+// the message has them.
+void split_message(const std::string& message, std::string& file, std::string& key, std::string& what) {
+  what = message;
   const auto first = message.find(": ");
-  if (first != std::string::npos) {
-    file = message.substr(0, first);
-    const auto second = message.find(": ", first + 2);
-    if (second != std::string::npos) {
-      key = message.substr(first + 2, second - first - 2);
-      what = message.substr(second + 2);
-    } else {
-      what = message.substr(first + 2);
-    }
+  if (first == std::string::npos) return;
+  file = message.substr(0, first);
+  // "pack.s3d:12" or "scene.toml:3:7" (TOML's line and column): the file alone.
+  while (file.size() > 1 && file.find_last_not_of("0123456789") + 1 < file.size() &&
+         file[file.find_last_not_of("0123456789")] == ':')
+    file.erase(file.find_last_not_of("0123456789"));
+  const auto second = message.find(": ", first + 2);
+  if (second != std::string::npos) {
+    key = message.substr(first + 2, second - first - 2);
+    what = message.substr(second + 2);
+  } else {
+    what = message.substr(first + 2);
   }
-  // "scene.toml:12" -> file "scene.toml", line 12.
+}
+
+[[noreturn]] void raise_scene_error(const s3d::InputError& e, const char* voxel_keyword = "voxel") {
+  std::string file, key, what;
   py::object line = py::none();
-  const auto colon = file.rfind(':');
-  if (colon != std::string::npos && colon + 1 < file.size() &&
-      file.find_first_not_of("0123456789", colon + 1) == std::string::npos) {
-    line = py::int_(std::stol(file.substr(colon + 1)));
-    file.erase(colon);
+  if (e.located()) {  // a scene file's error: its parts as the engine made them
+    file = e.file();
+    key = python_names(e.key(), voxel_keyword);
+    what = python_names(e.message(), voxel_keyword);
+    // A dict has no lines worth naming.
+    if (e.line() > 0 && file != "<dict>") line = py::int_(e.line());
+  } else {
+    split_message(python_names(e.what(), voxel_keyword), file, key, what);
   }
+  const std::string message =
+      e.located() ? file + (line.is_none() ? std::string() : ":" + std::to_string(e.line())) + ": " + key + ": " + what
+                  : python_names(e.what(), voxel_keyword);
+  py::object error = py::reinterpret_borrow<py::object>(scene_error_type)(message);
   error.attr("file") = file;
   error.attr("line") = line;
   error.attr("key") = key;
@@ -177,7 +184,7 @@ auto located(F&& f, const char* voxel_keyword = "voxel") {
   try {
     return f();
   } catch (const s3d::InputError& e) {
-    raise_scene_error(e.what(), voxel_keyword);
+    raise_scene_error(e, voxel_keyword);
   }
 }
 
@@ -330,7 +337,7 @@ s3d::Pack run(const s3d::Scene& scene, const py::object& seed, const py::object&
     have_latest = true;
   };
   s3d::Pack pack;
-  std::optional<std::string> input_error;
+  std::optional<s3d::InputError> input_error;
   std::exception_ptr failure;
   std::unique_ptr<py::error_already_set> callback_error;
   {
@@ -341,7 +348,7 @@ s3d::Pack run(const s3d::Scene& scene, const py::object& seed, const py::object&
       try {
         pack = s3d::run_scene(scene, options);
       } catch (const s3d::InputError& e) {
-        input_error = e.what();
+        input_error = e;
       } catch (...) {
         failure = std::current_exception();
       }
@@ -376,7 +383,7 @@ s3d::Pack run(const s3d::Scene& scene, const py::object& seed, const py::object&
   if (input_error) raise_scene_error(*input_error);
   if (failure) std::rethrow_exception(failure);
   if (callback_error) throw std::move(*callback_error);
-  if (pack.stats.stop_reason == "interrupted") {
+  if (pack.stats.stop_reason == s3d::StopReason::interrupted) {
     py::module_::import("warnings").attr("warn")(
         "settle3d.run: interrupted (Ctrl-C); the pack holds the " + std::to_string(pack.grains.size()) +
         " grains settled so far (stop_reason 'interrupted'); save it and resume with the command line's --resume");
@@ -516,7 +523,7 @@ py::object properties(const py::object& input, std::optional<double> voxel, cons
     try {
       *result = solving.get();
     } catch (const s3d::InputError& e) {
-      raise_scene_error(e.what());
+      raise_scene_error(e);
     }
   }
   py::dict d = json_loads(s3d::properties_json(*result));
@@ -658,7 +665,7 @@ PYBIND11_MODULE(settle3d, m) {
                              "Per-grain table as a dict of arrays: id, type (index into type_names), fraction,\n"
                              "sieve_diameter_mm, volume_mm3, area_mm2, max_diameter_mm, mass_g, cg_mm (n, 3),\n"
                              "orientation_wxyz (n, 4), stream_index.")
-      .def_property_readonly("stop_reason", [](const s3d::Pack& p) { return p.stats.stop_reason; },
+      .def_property_readonly("stop_reason", [](const s3d::Pack& p) { return std::string(s3d::stop_reason_name(p.stats.stop_reason)); },
                              "'full', 'max_grains' or 'interrupted'.")
       .def_property_readonly("pack_hash", [](const s3d::Pack& p) { return s3d::pack_hash_hex(p); })
       .def(
@@ -714,7 +721,7 @@ PYBIND11_MODULE(settle3d, m) {
             d["specific_surface_per_mm"] = r->specific_surface_per_mm;
             d["voxel_mm"] = r->voxel_mm;
             d["box_mm"] = r->box_mm;
-            d["pack_stop_reason"] = r->stop_reason;
+            d["pack_stop_reason"] = std::string(s3d::stop_reason_name(r->stop_reason));
             d["deposit_surface_mm"] = r->deposit_surface_mm;
             d["warnings"] = r->warnings;
             for (const std::string& w : r->warnings)

@@ -44,12 +44,18 @@ mass_percent = { medium_sand = 15.0 }
 EOF
 
 q="--quiet --threads 1"  # one thread: the work counters in pack.s3d and report.json repeat too
-"$bin" run three_types.toml -o three $q --outputs obj,wrl,vtp > /dev/null
+# Binaries before `run --outputs` (3f7010f) always wrote pack.obj and pack.wrl: run them without it.
+if "$bin" run --help | grep -q -- --outputs; then
+  outputs() { echo "--outputs $1"; }
+else
+  outputs() { :; }
+fi
+"$bin" run three_types.toml -o three $q $(outputs obj,wrl,vtp) > /dev/null
 "$bin" run "$repo/scenes/quartz_medium_tr_periodic.toml" -o periodic $q > /dev/null
 "$bin" run "$repo/scenes/spheres_periodic.toml" -o spheres $q > /dev/null
-"$bin" run "$repo/scenes/quartz_feldspar_mica_medium_trs.toml" -o trs $q --outputs none \
+"$bin" run "$repo/scenes/quartz_feldspar_mica_medium_trs.toml" -o trs $q $(outputs none) \
   --max-grains 150 > /dev/null
-"$bin" run "$repo/scenes/fining_upward_tr.toml" -o layered $q --outputs none --max-grains 400 > /dev/null
+"$bin" run "$repo/scenes/fining_upward_tr.toml" -o layered $q $(outputs none) --max-grains 400 > /dev/null
 
 for p in three periodic; do
   for f in obj wrl stl stla vtp csv; do

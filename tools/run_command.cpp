@@ -97,14 +97,14 @@ void refuse_earlier_outputs(const OutputFolder& folder, const fs::path& out) {
     try {
       const Pack earlier_pack = read_pack_file(pack_file);
       what = "the pack of an earlier run (" + std::to_string(earlier_pack.grains.size()) + " grains, stopped: " +
-             earlier_pack.stats.stop_reason + ")";
+             stop_reason_name(earlier_pack.stats.stop_reason) + ")";
       std::size_t others = 0;
       for (const fs::path& f : earlier)
         others += !(f.parent_path() == folder.dir() &&
                     (f.filename() == "pack.s3d" || f.filename() == "pack.obj" || f.filename() == "pack.wrl" ||
                      f.filename() == "report.json"));
       if (others > 0) what += " and " + count_files(others) + " settle3d made from it";
-      if (earlier_pack.stats.stop_reason == "interrupted")
+      if (earlier_pack.stats.stop_reason == StopReason::interrupted)
         advice = "continue it with `settle3d run SCENE --resume " + out.string() + "`, " + advice;
     } catch (const InputError&) {
       what = "a pack file of an earlier run (it does not read back)";
@@ -248,7 +248,7 @@ int run(const RunArgs& args) {
   if (!args.quiet) print_run_summary(pack, analysis, viewer, viewer_files, out, removed.size());
   // Also with --quiet: the pack is not what the scene asked for (report.json keeps them too).
   for (const std::string& w : run_warnings(pack, analysis)) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  return pack.stats.stop_reason == "interrupted" ? 130 : 0;
+  return pack.stats.stop_reason == StopReason::interrupted ? 130 : 0;
 }
 
 }  // namespace

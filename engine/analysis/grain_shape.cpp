@@ -11,9 +11,7 @@
 
 #include <tbb/parallel_for.h>
 
-extern "C" {
-#include <libqhull_r/qhull_ra.h>
-}
+#include "qhull_hull.h"
 
 namespace s3d {
 namespace {
@@ -21,30 +19,34 @@ namespace {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
+// Principal second moments within this of each other, relative to the largest, count as equal (a
+// cube's differ by the rounding of its vertices); kMomentFloor (mm^5) keeps the tie positive for
+// a grain whose moments are all zero.
+constexpr double kEqualMomentRel = 1e-6;
+constexpr double kMomentFloor = 1e-300;
+
+// Axes from faces: scores (lengths of unit normals projected off an axis, dimensionless) within
+// kScoreTie of the best tie, and then a face must be larger than the best by the fraction
+// kAreaTieRel to win, so that rounding of equal faces leaves the first one chosen.
+constexpr double kScoreTie = 1e-9;
+constexpr double kAreaTieRel = 1e-9;
+
+// A chosen projected normal shorter than this (dimensionless, from a unit normal) lies along the
+// axis it was projected off: it gives no direction.
+constexpr double kParallelNormalLength = 1e-9;
+
 // Convex-hull volume of the points (x, y, z interleaved), or nothing when Qhull fails (fewer than
 // four points, all in a plane, precision trouble). Qhull's reentrant library keeps its state in
 // `qh`, so grains can be hulled in parallel.
 std::optional<double> hull_volume(std::vector<double> points) {
   const int n = static_cast<int>(points.size() / 3);
   if (n < 4) return std::nullopt;
-  qhT qh_state;
-  qhT* qh = &qh_state;
-  // Qhull reports its errors on this stream; the caller only needs to know that it failed.
-  static thread_local std::FILE* const null_sink = std::fopen("/dev/null", "w");
-  std::FILE* const sink = null_sink ? null_sink : stderr;
-  QHULL_LIB_CHECK
-  qh_zero(qh, sink);
-  char options[] = "qhull Qt";
-  const int exit_code = qh_new_qhull(qh, 3, n, points.data(), False, options, nullptr, sink);
-  std::optional<double> volume;
-  if (exit_code == 0) {
-    qh_getarea(qh, qh->facet_list);
-    if (qh->totvol > 0.0 && std::isfinite(qh->totvol)) volume = qh->totvol;
-  }
-  qh_freeqhull(qh, !qh_ALL);
-  int curlong = 0, totlong = 0;
-  qh_memfreeshort(qh, &curlong, &totlong);
-  return volume;
+  QhullHull hull(points.data(), n);
+  if (!hull.ok()) return std::nullopt;
+  qhT* qh = hull.qh();
+  qh_getarea(qh, qh->facet_list);
+  if (qh->totvol > 0.0 && std::isfinite(qh->totvol)) return qh->totvol;
+  return std::nullopt;
 }
 
 // An axis has no sense: the representative points up (y >= 0; on the horizontal, x >= 0, then z).
@@ -106,7 +108,7 @@ GrainShape grain_shape(const Pack& pack, std::size_t grain) {
   // the axes come from the grain itself: the normal of its largest face (the first of equal
   // ones) in the degenerate subspace, then the face normal most perpendicular to it.
   const Vector3d value(eigen.eigenvalues()(2), eigen.eigenvalues()(1), eigen.eigenvalues()(0));
-  const double tie = 1e-6 * std::max(value(0), 1e-300);
+  const double tie = kEqualMomentRel * std::max(value(0), kMomentFloor);
   const bool all_equal = value(0) - value(2) <= tie, top_equal = value(0) - value(1) <= tie,
              bottom_equal = value(1) - value(2) <= tie;
   if (all_equal || top_equal || bottom_equal) {
@@ -117,20 +119,20 @@ GrainShape grain_shape(const Pack& pack, std::size_t grain) {
       if (n.norm() > 0.0) faces.emplace_back(n.normalized(), 0.5 * n.norm());
     }
     // The face whose normal, projected off `away` (unit, or zero for none), is longest after
-    // `score`; ties (within 1e-9) to the larger face, then to the first.
+    // `score`; ties (within kScoreTie) to the larger face, then to the first.
     auto pick = [&](const Vector3d& away, auto score) -> Vector3d {
       Vector3d best = Vector3d::Zero();
       double best_score = -1.0, best_area = -1.0;
       for (const auto& [n, a] : faces) {
         const Vector3d in = n - n.dot(away) * away;
         const double sc = score(in);
-        if (sc > best_score + 1e-9 || (sc > best_score - 1e-9 && a > best_area * (1.0 + 1e-9))) {
+        if (sc > best_score + kScoreTie || (sc > best_score - kScoreTie && a > best_area * (1.0 + kAreaTieRel))) {
           best_score = sc;
           best_area = a;
           best = in;
         }
       }
-      return best.norm() > 1e-9 ? Vector3d(best.normalized()) : Vector3d::Zero();
+      return best.norm() > kParallelNormalLength ? Vector3d(best.normalized()) : Vector3d::Zero();
     };
     if (all_equal) {
       const Vector3d a0 = pick(Vector3d::Zero(), [](const Vector3d&) { return 0.0; });

@@ -15,6 +15,11 @@
 namespace s3d {
 namespace {
 
+// Reach of the broad phase, relative to the grain's sieve diameter: boxes this far apart are still
+// paired. Far above the contact tolerance (tol_rel, 1e-8 by default), so no pair the narrow phase
+// would find touching is lost to the rounding of the boxes.
+constexpr double kBroadPhaseReachRel = 1e-6;
+
 struct GrainMesh {
   const std::vector<std::array<std::uint32_t, 3>>* triangles = nullptr;  // its shape's
   std::vector<Vec3> v;
@@ -97,7 +102,7 @@ PackContacts find_contacts(const Pack& pack, double tol_rel) {
   std::vector<std::vector<std::pair<std::uint32_t, Vec3>>> candidates(n);
   for (std::size_t i = 0; i < order.size(); ++i) {
     const Entry& e = entries[order[i]];
-    const double reach = 1e-6 * pack.grains[e.grain].sieve_diameter;
+    const double reach = kBroadPhaseReachRel * pack.grains[e.grain].sieve_diameter;
     for (std::size_t j = i + 1; j < order.size(); ++j) {
       const Entry& f = entries[order[j]];
       if (f.box.lo.x > e.box.hi.x + reach) break;

@@ -17,6 +17,10 @@
 namespace s3d {
 namespace {
 
+// Slack on the pixel counts of a section image (pixels): a side that is a whole number of pixels
+// up to rounding gets no extra sliver column or row.
+constexpr double kPixelCountSlack = 1e-9;
+
 double coord(Vec3 p, int axis) { return axis == 0 ? p.x : axis == 1 ? p.y : p.z; }
 
 // (u, v) of a point in the section frame (sections.h).
@@ -103,7 +107,8 @@ SectionImage rasterize_section(const Section& section, double pixel_mm) {
   if (!std::isfinite(pixel_mm) || !(pixel_mm > 0.0))
     throw InputError("section image: pixel size must be a positive number of mm");
   const double wu = section.hi[0] - section.lo[0], wv = section.hi[1] - section.lo[1];
-  const double cols = std::max(1.0, std::ceil(wu / pixel_mm - 1e-9)), rows = std::max(1.0, std::ceil(wv / pixel_mm - 1e-9));
+  const double cols = std::max(1.0, std::ceil(wu / pixel_mm - kPixelCountSlack)),
+               rows = std::max(1.0, std::ceil(wv / pixel_mm - kPixelCountSlack));
   if (!(cols * rows <= 1e8))
     throw InputError("section image: pixel size " + std::to_string(pixel_mm) + " mm gives more than 10^8 pixels");
   SectionImage image;

@@ -15,6 +15,15 @@ std::vector<Layer> layers_of(const Scene& scene) {
   return {all};
 }
 
+Processes processes_of(const Scene& scene, const Layer& layer) {
+  return {.rotation = layer.rotation,
+          .sliding = layer.sliding,
+          .friction_angle_deg = layer.friction_angle_deg,
+          .max_steps = scene.max_steps,
+          .floor = scene.floor,
+          .sides = scene.sides};
+}
+
 std::uint32_t layer_of_kind(const Scene& scene, std::uint32_t kind) {
   for (std::uint32_t l = 0; l < scene.layers.size(); ++l)
     if (kind >= scene.layers[l].first_kind && kind - scene.layers[l].first_kind < scene.layers[l].kind_count) return l;

@@ -13,6 +13,18 @@ void append_le(std::string& out, std::uint64_t bits, int bytes) {
 
 void append_value(std::string& out, double v) { append_le(out, std::bit_cast<std::uint64_t>(v), 8); }
 
+std::string vtk_counts(std::initializer_list<std::pair<const char*, std::uint64_t>> counts) {
+  std::string out;
+  for (const auto& [name, count] : counts) {
+    out += ' ';
+    out += name;
+    out += "=\"";
+    append_number(out, static_cast<unsigned long long>(count));
+    out += '"';
+  }
+  return out;
+}
+
 std::string vtk_xml_appended(const VtkDataset& d) {
   std::string out = "<?xml version=\"1.0\"?>\n";
   if (!d.comment.empty()) out += "<!-- " + d.comment + " -->\n";

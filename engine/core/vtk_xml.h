@@ -12,6 +12,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <initializer_list>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -48,6 +50,10 @@ struct VtkDataset {
 
 // The whole file's bytes.
 std::string vtk_xml_appended(const VtkDataset& dataset);
+
+// Piece attributes that count, e.g. {{"NumberOfPoints", 8}, {"NumberOfCells", 5}} gives
+// ` NumberOfPoints="8" NumberOfCells="5"`.
+std::string vtk_counts(std::initializer_list<std::pair<const char*, std::uint64_t>> counts);
 
 // Little-endian appenders for the arrays' `write` functions.
 void append_le(std::string& out, std::uint64_t bits, int bytes);

@@ -14,7 +14,7 @@
 #include "distance_transform.h"
 #include "settle3d/analysis.h"
 #include "settle3d/errors.h"
-#include "settle3d/exports.h"
+#include "settle3d/voxels.h"
 #include "voxel_neighbours.h"
 
 namespace s3d {
@@ -25,6 +25,18 @@ namespace {
 // or the cluster ids, later) and the fill fronts (at most one uint32 per pore voxel). The
 // voxeliser's own peak (a uint8 and two uint32 images) is lower.
 constexpr double kBytesPerVoxel = 14.0;
+
+// Relative slack of the default voxel's round-down to 1, 2 or 5 x 10^k mm: a raw size that is one
+// of them up to rounding (0.2 / 20) keeps it instead of dropping to the next one down.
+constexpr double kDecadeSlackRel = 1e-12;
+
+// Floor on the median sieve diameter (mm) that sets the box profile's slab count: a pack of
+// zero-size grains still gives a finite count (a guard, not a tolerance).
+constexpr double kSieveFloorMm = 1e-9;
+
+// Relative slack on the voxel count size / voxel_mm, the voxel export's (export_voxels.cpp): a side
+// that is a whole number of voxels up to rounding gets no extra sliver layer.
+constexpr double kVoxelCountSlackRel = 1e-12;
 
 std::string text(double v) {
   std::ostringstream s;
@@ -37,7 +49,7 @@ double default_voxel_mm(const Pack& pack) {
   const double raw = pack.smallest_sieve() / 20.0;
   const double decade = std::pow(10.0, std::floor(std::log10(raw)));
   for (double m : {5.0, 2.0, 1.0})
-    if (m * decade <= raw * (1.0 + 1e-12)) return m * decade;
+    if (m * decade <= raw * (1.0 + kDecadeSlackRel)) return m * decade;
   return decade;
 }
 
@@ -271,7 +283,7 @@ BoxFill box_fill(const Pack& pack) {
   for (const PackGrain& g : pack.grains) sieve.push_back(g.sieve_diameter);
   std::nth_element(sieve.begin(), sieve.begin() + static_cast<std::ptrdiff_t>(sieve.size() / 2), sieve.end());
   const double height = pack.scene.box_size[1];
-  const double slabs = std::clamp(std::round(height / std::max(sieve[sieve.size() / 2], 1e-9)), 1.0, 1000.0);
+  const double slabs = std::clamp(std::round(height / std::max(sieve[sieve.size() / 2], kSieveFloorMm)), 1.0, 1000.0);
   const PorosityProfile profile = porosity_profile(pack, Axis::y, static_cast<std::size_t>(slabs));
   BoxFill fill;
   double densest = 0.0;
@@ -311,7 +323,7 @@ DiagenesisPlan plan_diagenesis(const Pack& pack, const DiagenesisOptions& o) {
   for (int a = 0; a < 3; ++a) {
     const double size = pack.scene.box_size[a] * (a == 1 ? 1.0 - o.compaction : 1.0);
     const double q = size / plan.voxel_mm;
-    const double n = std::max(1.0, std::ceil(q - q * 1e-12));  // as the voxel export's grid
+    const double n = std::max(1.0, std::ceil(q - q * kVoxelCountSlackRel));  // as the voxel export's grid
     count *= n;
     plan.dims[a] = n < 4e9 ? static_cast<std::uint64_t>(n) : 0;
   }
@@ -331,10 +343,10 @@ DiagenesisPlan plan_diagenesis(const Pack& pack, const DiagenesisOptions& o) {
   const BoxFill fill = box_fill(pack);
   plan.deposit_surface_mm = fill.deposit_mm;
   plan.empty_fraction = std::clamp(1.0 - fill.deposit_mm / pack.scene.box_size[1], 0.0, 1.0);
-  if (pack.stats.stop_reason != "full") {
+  if (pack.stats.stop_reason != StopReason::full) {
     std::ostringstream what;
     what.precision(3);
-    what << "the pack is not a full box (its run stopped: " << pack.stats.stop_reason << "): its deposit fills the box"
+    what << "the pack is not a full box (its run stopped: " << stop_reason_name(pack.stats.stop_reason) << "): its deposit fills the box"
          << " up to " << plan.deposit_surface_mm << " mm of its " << pack.scene.box_size[1] << " mm, and the box is "
          << 100.0 * fill.porosity << " % pore space; all of it counts as pore space of the rock";
     const bool changes_pores = o.compaction > 0.0 || o.quartz_cement || o.target_porosity || o.clay_coat_mm > 0.0;

@@ -5,7 +5,9 @@
 #include "json_writer.h"
 #include "png_writer.h"
 #include "settle3d/diagenesis.h"
-#include "settle3d/exports.h"
+#include "settle3d/geometry_exports.h"
+#include "settle3d/pictures.h"
+#include "settle3d/voxels.h"
 #include "settle3d/version.h"
 
 namespace s3d {
@@ -124,7 +126,7 @@ void write_diagenesis(const Pack& pack, const DiagenesisOptions& o, const Diagen
   j.key("intergranular_volume").value(r.intergranular_volume);
   j.key("specific_surface_per_mm").value(r.specific_surface_per_mm);
   j.key("memory_estimate_gb").value(r.memory_estimate_gb);
-  j.key("pack_stop_reason").value(r.stop_reason);
+  j.key("pack_stop_reason").value(stop_reason_name(r.stop_reason));
   j.key("deposit_surface_mm").value(r.deposit_surface_mm);
   j.key("warnings").begin_array();
   for (const std::string& w : r.warnings) j.value(w);

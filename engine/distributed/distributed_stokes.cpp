@@ -328,17 +328,15 @@ MpiSession::~MpiSession() {
   MPI_Finalize();
 }
 
-DistributedResult distributed_permeability(const LabelledImage& image, const std::vector<std::uint16_t>& pore_labels,
-                                           const DistributedOptions& o) {
-  MPI_Comm comm = MPI_COMM_WORLD;
+namespace {
+
+// Rank 0: the pore voxels of clusters that span the axis; then everyone learns the size, the
+// porosities, and its planes (with two of halo each side), sent by rank 0.
+Geometry scatter_pore_space(const LabelledImage& image, const std::vector<std::uint16_t>& pore_labels,
+                            const DistributedOptions& o, MPI_Comm comm, DistributedResult& result) {
   int rank = 0, ranks = 1;
   MPI_Comm_rank(comm, &rank);
   MPI_Comm_size(comm, &ranks);
-  const auto setup_start = Clock::now();
-  DistributedResult result;
-  result.ranks = ranks;
-
-  // Rank 0: the pore voxels of clusters that span the axis; then everyone learns the size.
   long long dims[3] = {static_cast<long long>(image.dims[0]), static_cast<long long>(image.dims[1]),
                        static_cast<long long>(image.dims[2])};
   MPI_Bcast(dims, 3, MPI_LONG_LONG, 0, comm);
@@ -377,7 +375,6 @@ DistributedResult distributed_permeability(const LabelledImage& image, const std
   result.connected_porosity = stats[1];
   if (stats[1] == 0.0)
     throw InputError(image.source + ": no connected pore path spans the image along " + std::string(axis_letter(o.axis)));
-  // Each rank's planes with two of halo each side, sent by rank 0.
   const std::int64_t z0 = g.n[2] * rank / ranks, z1 = g.n[2] * (rank + 1) / ranks;
   g.lo = std::max<std::int64_t>(0, z0 - 2);
   g.hi = std::min<std::int64_t>(g.n[2], z1 + 2);
@@ -390,96 +387,99 @@ DistributedResult distributed_permeability(const LabelledImage& image, const std
                MPI_UNSIGNED_CHAR, r, 7, comm);
     }
     std::copy_n(kept_all.begin() + g.lo * static_cast<std::int64_t>(plane), g.kept.size(), g.kept.begin());
-    std::vector<std::uint8_t>().swap(kept_all);
   } else {
     MPI_Recv(g.kept.data(), static_cast<int>(g.kept.size()), MPI_UNSIGNED_CHAR, 0, 7, comm, MPI_STATUS_IGNORE);
   }
+  return g;
+}
 
-  auto stage = [&, t = Clock::now()](const char* what) mutable {
-    if (o.verbose && rank == 0) std::fprintf(stderr, "settle3d-mpi: %s %.2f s\n", what, seconds_since(t));
-    t = Clock::now();
-  };
-  stage("pore clusters and slabs");
-  // Numbering, then this rank's rows of K, A, B^T, B and L.
-  const Numbering num(g, rank, ranks, comm);
-  const long long nu = num.local_velocity(), np = num.local_pressure();
-  Matrix K(comm, num.k_begin(), num.k_begin() + nu + np, num.k_begin(), num.k_begin() + nu + np);
-  Matrix A(comm, num.v_begin(), num.v_begin() + nu, num.v_begin(), num.v_begin() + nu);
-  Matrix BT(comm, num.v_begin(), num.v_begin() + nu, num.p_begin(), num.p_begin() + np);
-  Matrix B(comm, num.p_begin(), num.p_begin() + np, num.v_begin(), num.v_begin() + nu);
-  Matrix L(comm, num.p_begin(), num.p_begin() + np, num.p_begin(), num.p_begin() + np);
-  Vector rhs(comm, num.k_begin(), num.k_begin() + nu + np), sol(comm, num.k_begin(), num.k_begin() + nu + np);
-  // The viscous diagonal of every face the pressure rows need (owned planes and the one above),
-  // computed once.
+// The viscous diagonal of every face the pressure rows need (owned planes and the one above),
+// computed once.
+struct FaceDiagonals {
   std::array<std::vector<double>, 3> diag_of;
   std::array<std::int64_t, 3> diag_from{};
-  for (int a = 0; a < 3; ++a) {
-    diag_from[a] = num.own_lo();
-    const std::int64_t to = std::min<std::int64_t>(g.dims[a][2], num.own_hi(a) + 1);
-    const std::int64_t per_plane = g.dims[a][0] * g.dims[a][1];
-    diag_of[a].assign(static_cast<std::size_t>(std::max<std::int64_t>(0, to - diag_from[a]) * per_plane), 0.0);
-    for (std::int64_t z = diag_from[a]; z < to; ++z)
-      for (std::int64_t y = 0; y < g.dims[a][1]; ++y)
-        for (std::int64_t x = 0; x < g.dims[a][0]; ++x)
-          if (g.face(a, {x, y, z}))
-            diag_of[a][static_cast<std::size_t>((z - diag_from[a]) * per_plane + y * g.dims[a][0] + x)] =
-                viscous_row(g, a, {x, y, z}).diag;
+  const Geometry* g = nullptr;
+  FaceDiagonals(const Geometry& geometry, const Numbering& num) : g(&geometry) {
+    for (int a = 0; a < 3; ++a) {
+      diag_from[a] = num.own_lo();
+      const std::int64_t to = std::min<std::int64_t>(g->dims[a][2], num.own_hi(a) + 1);
+      const std::int64_t per_plane = g->dims[a][0] * g->dims[a][1];
+      diag_of[a].assign(static_cast<std::size_t>(std::max<std::int64_t>(0, to - diag_from[a]) * per_plane), 0.0);
+      for (std::int64_t z = diag_from[a]; z < to; ++z)
+        for (std::int64_t y = 0; y < g->dims[a][1]; ++y)
+          for (std::int64_t x = 0; x < g->dims[a][0]; ++x)
+            if (g->face(a, {x, y, z}))
+              diag_of[a][static_cast<std::size_t>((z - diag_from[a]) * per_plane + y * g->dims[a][0] + x)] =
+                  viscous_row(*g, a, {x, y, z}).diag;
+    }
   }
-  auto face_diag = [&](int a, const Coord& f) {
-    return diag_of[a][static_cast<std::size_t>((f[2] - diag_from[a]) * g.dims[a][0] * g.dims[a][1] + f[1] * g.dims[a][0] + f[0])];
-  };
-  Preconditioner pre;
-  pre.nu = nu;
-  pre.np = np;
-  pre.inv_d.reserve(static_cast<std::size_t>(nu));
-  double* b = local_data(rhs.par);
-  std::vector<HYPRE_BigInt> cols;
-  std::vector<HYPRE_Complex> vals;
-  long long local_row = 0;
+  double operator()(int a, const Coord& f) const {
+    return diag_of[a][static_cast<std::size_t>((f[2] - diag_from[a]) * g->dims[a][0] * g->dims[a][1] + f[1] * g->dims[a][0] + f[0])];
+  }
+};
+
+// Calls f(component, face) for every velocity unknown this rank owns, in row order.
+template <class F>
+void for_each_owned_face(const Geometry& g, const Numbering& num, const F& f) {
   for (int a = 0; a < 3; ++a)
     for (std::int64_t z = num.own_lo(); z < num.own_hi(a); ++z)
       for (std::int64_t y = 0; y < g.dims[a][1]; ++y)
         for (std::int64_t x = 0; x < g.dims[a][0]; ++x) {
           const Coord c{x, y, z};
-          if (!g.face(a, c)) continue;
-          const ViscousRow vr = viscous_row(g, a, c);
-          // A (velocity numbering)
-          cols.assign(1, static_cast<HYPRE_BigInt>(num.v(a, c)));
-          vals.assign(1, vr.diag);
-          for (int k = 0; k < vr.count; ++k) {
-            cols.push_back(static_cast<HYPRE_BigInt>(num.v(a, vr.nb[k])));
-            vals.push_back(vr.value[k]);
-          }
-          A.add_row(num.v(a, c), cols, vals);
-          // K: the same, in K's numbering, and B^T: p_above - p_below.
-          std::vector<HYPRE_BigInt> kc(1, static_cast<HYPRE_BigInt>(num.k(a, c)));
-          std::vector<HYPRE_Complex> kv(1, vr.diag);
-          for (int k = 0; k < vr.count; ++k) {
-            kc.push_back(static_cast<HYPRE_BigInt>(num.k(a, vr.nb[k])));
-            kv.push_back(vr.value[k]);
-          }
-          Coord below = c;
-          below[a] -= 1;
-          std::vector<HYPRE_BigInt> bc;
-          std::vector<HYPRE_Complex> bv;
-          if (g.pressure(c)) {
-            kc.push_back(static_cast<HYPRE_BigInt>(num.k(kPressure, c)));
-            kv.push_back(1.0);
-            bc.push_back(static_cast<HYPRE_BigInt>(num.p(c)));
-            bv.push_back(1.0);
-          }
-          if (g.pressure(below)) {
-            kc.push_back(static_cast<HYPRE_BigInt>(num.k(kPressure, below)));
-            kv.push_back(-1.0);
-            bc.push_back(static_cast<HYPRE_BigInt>(num.p(below)));
-            bv.push_back(-1.0);
-          }
-          K.add_row(num.k(a, c), kc, kv);
-          BT.add_row(num.v(a, c), bc, bv);
-          pre.inv_d.push_back(1.0 / vr.diag);
-          // The unit pressure on the inlet plane.
-          b[local_row++] = a == g.axis && c[a] == 0 ? 1.0 : 0.0;
+          if (g.face(a, c)) f(a, c);
         }
+}
+
+// This rank's velocity rows: of K and A (the viscous stencil) and B^T (p_above - p_below), the
+// preconditioner's inverse diagonal, and the unit pressure on the inlet plane in b.
+void velocity_rows(const Geometry& g, const Numbering& num, Matrix& K, Matrix& A, Matrix& BT, Preconditioner& pre,
+                   double* b, long long& local_row) {
+  std::vector<HYPRE_BigInt> cols;
+  std::vector<HYPRE_Complex> vals;
+  for_each_owned_face(g, num, [&](int a, const Coord& c) {
+    const ViscousRow vr = viscous_row(g, a, c);
+    // A (velocity numbering)
+    cols.assign(1, static_cast<HYPRE_BigInt>(num.v(a, c)));
+    vals.assign(1, vr.diag);
+    for (int k = 0; k < vr.count; ++k) {
+      cols.push_back(static_cast<HYPRE_BigInt>(num.v(a, vr.nb[k])));
+      vals.push_back(vr.value[k]);
+    }
+    A.add_row(num.v(a, c), cols, vals);
+    // K: the same, in K's numbering, and B^T: p_above - p_below.
+    std::vector<HYPRE_BigInt> kc(1, static_cast<HYPRE_BigInt>(num.k(a, c)));
+    std::vector<HYPRE_Complex> kv(1, vr.diag);
+    for (int k = 0; k < vr.count; ++k) {
+      kc.push_back(static_cast<HYPRE_BigInt>(num.k(a, vr.nb[k])));
+      kv.push_back(vr.value[k]);
+    }
+    Coord below = c;
+    below[a] -= 1;
+    std::vector<HYPRE_BigInt> bc;
+    std::vector<HYPRE_Complex> bv;
+    if (g.pressure(c)) {
+      kc.push_back(static_cast<HYPRE_BigInt>(num.k(kPressure, c)));
+      kv.push_back(1.0);
+      bc.push_back(static_cast<HYPRE_BigInt>(num.p(c)));
+      bv.push_back(1.0);
+    }
+    if (g.pressure(below)) {
+      kc.push_back(static_cast<HYPRE_BigInt>(num.k(kPressure, below)));
+      kv.push_back(-1.0);
+      bc.push_back(static_cast<HYPRE_BigInt>(num.p(below)));
+      bv.push_back(-1.0);
+    }
+    K.add_row(num.k(a, c), kc, kv);
+    BT.add_row(num.v(a, c), bc, bv);
+    pre.inv_d.push_back(1.0 / vr.diag);
+    // The unit pressure on the inlet plane.
+    b[local_row++] = a == g.axis && c[a] == 0 ? 1.0 : 0.0;
+  });
+}
+
+// This rank's pressure rows: of K and B (minus the divergence) and L = B D^-1 B^T.
+void pressure_rows(const Geometry& g, const Numbering& num, const FaceDiagonals& face_diag, Matrix& K, Matrix& B,
+                   Matrix& L, double* b, long long& local_row) {
   for (std::int64_t z = num.own_lo(); z < num.own_hi(kPressure); ++z)
     for (std::int64_t y = 0; y < g.n[1]; ++y)
       for (std::int64_t x = 0; x < g.n[0]; ++x) {
@@ -511,6 +511,64 @@ DistributedResult distributed_permeability(const LabelledImage& image, const std
         L.add_row(num.p(c), lc, lv);
         b[local_row++] = 0.0;
       }
+}
+
+// Darcy: the mean of the inlet and outlet fluxes per unit pressure drop, as stokes.cpp.
+double darcy_permeability(const Geometry& g, const Numbering& num, const Vector& sol, const LabelledImage& image,
+                          int axis, MPI_Comm comm) {
+  const double* u = local_data(sol.par);
+  double flux[2] = {0.0, 0.0};
+  long long local_row = 0;
+  for_each_owned_face(g, num, [&](int a, const Coord& c) {
+    if (a == g.axis && c[a] == 0) flux[0] += u[local_row];
+    if (a == g.axis && c[a] == g.n[a]) flux[1] += u[local_row];
+    ++local_row;
+  });
+  double total[2] = {0.0, 0.0};
+  MPI_Allreduce(flux, total, 2, MPI_DOUBLE, MPI_SUM, comm);
+  const double area = static_cast<double>(g.n[0] * g.n[1] * g.n[2]) / static_cast<double>(g.n[axis]);
+  const double h_m = image.voxel_mm * 1e-3;
+  double voxel_m = h_m;
+  MPI_Bcast(&voxel_m, 1, MPI_DOUBLE, 0, comm);
+  return 0.5 * (total[0] + total[1]) * static_cast<double>(g.n[axis]) / area * voxel_m * voxel_m;
+}
+
+}  // namespace
+
+DistributedResult distributed_permeability(const LabelledImage& image, const std::vector<std::uint16_t>& pore_labels,
+                                           const DistributedOptions& o) {
+  MPI_Comm comm = MPI_COMM_WORLD;
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &ranks);
+  const auto setup_start = Clock::now();
+  DistributedResult result;
+  result.ranks = ranks;
+  const Geometry g = scatter_pore_space(image, pore_labels, o, comm, result);
+
+  auto stage = [&, t = Clock::now()](const char* what) mutable {
+    if (o.verbose && rank == 0) std::fprintf(stderr, "settle3d-mpi: %s %.2f s\n", what, seconds_since(t));
+    t = Clock::now();
+  };
+  stage("pore clusters and slabs");
+  // Numbering, then this rank's rows of K, A, B^T, B and L.
+  const Numbering num(g, rank, ranks, comm);
+  const long long nu = num.local_velocity(), np = num.local_pressure();
+  Matrix K(comm, num.k_begin(), num.k_begin() + nu + np, num.k_begin(), num.k_begin() + nu + np);
+  Matrix A(comm, num.v_begin(), num.v_begin() + nu, num.v_begin(), num.v_begin() + nu);
+  Matrix BT(comm, num.v_begin(), num.v_begin() + nu, num.p_begin(), num.p_begin() + np);
+  Matrix B(comm, num.p_begin(), num.p_begin() + np, num.v_begin(), num.v_begin() + nu);
+  Matrix L(comm, num.p_begin(), num.p_begin() + np, num.p_begin(), num.p_begin() + np);
+  Vector rhs(comm, num.k_begin(), num.k_begin() + nu + np), sol(comm, num.k_begin(), num.k_begin() + nu + np);
+  const FaceDiagonals face_diag(g, num);
+  Preconditioner pre;
+  pre.nu = nu;
+  pre.np = np;
+  pre.inv_d.reserve(static_cast<std::size_t>(nu));
+  double* b = local_data(rhs.par);
+  long long local_row = 0;
+  velocity_rows(g, num, K, A, BT, pre, b, local_row);
+  pressure_rows(g, num, face_diag, K, B, L, b, local_row);
   stage("rows");
   K.assemble();
   A.assemble();
@@ -563,27 +621,7 @@ DistributedResult distributed_permeability(const LabelledImage& image, const std
   result.relative_residual = residual;
   result.converged = residual <= o.tolerance;
 
-  // Darcy: the mean of the inlet and outlet fluxes per unit pressure drop, as stokes.cpp.
-  const double* u = local_data(sol.par);
-  double flux[2] = {0.0, 0.0};
-  local_row = 0;
-  for (int a = 0; a < 3; ++a)
-    for (std::int64_t z = num.own_lo(); z < num.own_hi(a); ++z)
-      for (std::int64_t y = 0; y < g.dims[a][1]; ++y)
-        for (std::int64_t x = 0; x < g.dims[a][0]; ++x) {
-          const Coord c{x, y, z};
-          if (!g.face(a, c)) continue;
-          if (a == g.axis && c[a] == 0) flux[0] += u[local_row];
-          if (a == g.axis && c[a] == g.n[a]) flux[1] += u[local_row];
-          ++local_row;
-        }
-  double total[2] = {0.0, 0.0};
-  MPI_Allreduce(flux, total, 2, MPI_DOUBLE, MPI_SUM, comm);
-  const double area = static_cast<double>(g.n[0] * g.n[1] * g.n[2]) / static_cast<double>(g.n[o.axis]);
-  const double h_m = image.voxel_mm * 1e-3;
-  double voxel_m = h_m;
-  MPI_Bcast(&voxel_m, 1, MPI_DOUBLE, 0, comm);
-  result.permeability_m2 = 0.5 * (total[0] + total[1]) * static_cast<double>(g.n[o.axis]) / area * voxel_m * voxel_m;
+  result.permeability_m2 = darcy_permeability(g, num, sol, image, o.axis, comm);
 
   // Each process's peak resident set (the image on rank 0, its rows, hypre's hierarchies and
   // Krylov basis), summed and the largest, for properties.json and the docs' memory figures.

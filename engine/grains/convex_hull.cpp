@@ -11,9 +11,7 @@
 #include "icosphere.h"
 #include "shape_mesh.h"
 
-extern "C" {
-#include <libqhull_r/qhull_ra.h>
-}
+#include "qhull_hull.h"
 
 namespace s3d {
 namespace {
@@ -107,16 +105,9 @@ ShapeMesh convex_hull(std::span<const Vec3> points, const std::string& where) {
     coordinates.insert(coordinates.end(), {p.x, p.y, p.z});
   }
   const int n = static_cast<int>(points.size());
-  // Qhull's reentrant library keeps its state in `qh`, so shapes can be hulled in parallel; its
-  // messages go to a null stream (the caller gets a ShapeError instead), as in grain_shape.cpp.
-  qhT qh_state;
-  qhT* qh = &qh_state;
-  static thread_local std::FILE* const null_sink = std::fopen("/dev/null", "w");
-  std::FILE* const sink = null_sink ? null_sink : stderr;
-  QHULL_LIB_CHECK
-  qh_zero(qh, sink);
-  char options[] = "qhull Qt";  // triangulated output
-  const int exit_code = qh_new_qhull(qh, 3, n, coordinates.data(), False, options, nullptr, sink);
+  QhullHull qhull(coordinates.data(), n);  // triangulated output
+  const int exit_code = qhull.exit_code();
+  qhT* qh = qhull.qh();
   ShapeMesh hull;
   hull.name = "hull";
   hull.origin = where;
@@ -147,9 +138,6 @@ ShapeMesh convex_hull(std::span<const Vec3> points, const std::string& where) {
       hull.triangles.push_back(t);
     }
   }
-  qh_freeqhull(qh, !qh_ALL);
-  int curlong = 0, totlong = 0;
-  qh_memfreeshort(qh, &curlong, &totlong);
   if (exit_code != 0 || hull.triangles.size() < 4)
     refuse(where, "the points span no volume (coincident, collinear or coplanar; Qhull error " +
                       std::to_string(exit_code) + ")");

@@ -120,9 +120,9 @@ std::vector<KindShape> make_kind_shapes(const Scene& scene, std::uint32_t kind_i
         return file_shapes(spec);
     }
   } catch (const ShapeError& e) {
-    throw InputError(scene.source.string() + ": " + kind.key + ".shape: " + e.what());
+    throw InputError(scene.source.string(), 0, kind.key + ".shape", e.what());
   } catch (const std::invalid_argument& e) {
-    throw InputError(scene.source.string() + ": " + kind.key + ".shape: " + e.what());
+    throw InputError(scene.source.string(), 0, kind.key + ".shape", e.what());
   }
   return {};
 }

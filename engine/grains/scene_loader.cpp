@@ -41,11 +41,7 @@ class SceneReader {
   bool reads_shape_files() const { return files_ == ShapeFiles::read; }
 
   [[noreturn]] void fail(int line, const std::string& key, const std::string& what) const {
-    std::ostringstream msg;
-    msg << source_;
-    if (line > 0) msg << ':' << line;
-    msg << ": " << key << ": " << what;
-    throw InputError(msg.str());
+    throw InputError(source_, line, key, what);
   }
   [[noreturn]] void fail(const toml::node& node, const std::string& key,
                          const std::string& what) const {
@@ -478,10 +474,8 @@ void check_shapes(const SceneReader& r, Scene& scene, ShapeFiles files) {
       shapes = make_kind_shapes(scene, i);
     } catch (const InputError& e) {
       // make_kind_shapes names the scene and the key; add the line.
-      const std::string what = e.what();
-      const std::string lead = scene.source.string() + ": " + prefix + "shape: ";
       r.fail(kind.shape.source_line > 0 ? kind.shape.source_line : kind.source_line, prefix + "shape",
-             what.rfind(lead, 0) == 0 ? what.substr(lead.size()) : what);
+             e.located() ? e.message() : e.what());
     }
     kind.shape_summary = summarize(shapes);
     if (kind.shape.source == ShapeSource::file) {

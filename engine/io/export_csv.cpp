@@ -1,7 +1,8 @@
 // Tables for spreadsheets and scripts: the grain list and porosity profiles.
 #include <algorithm>
 #include "atomic_file.h"
-#include "settle3d/exports.h"
+#include "settle3d/grain_table.h"
+#include "settle3d/pictures.h"
 #include "text_format.h"
 
 namespace s3d {

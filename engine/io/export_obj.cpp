@@ -1,7 +1,7 @@
 #include <vector>
 
 #include "grain_text.h"
-#include "settle3d/exports.h"
+#include "settle3d/geometry_exports.h"
 #include "viewer_text.h"
 
 namespace s3d {

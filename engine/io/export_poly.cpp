@@ -1,7 +1,7 @@
 #include <array>
 
 #include "atomic_file.h"
-#include "settle3d/exports.h"
+#include "settle3d/geometry_exports.h"
 #include "tetgen_poly.h"
 
 namespace s3d {

@@ -14,7 +14,7 @@
 
 #include "atomic_file.h"
 #include "settle3d/errors.h"
-#include "settle3d/exports.h"
+#include "settle3d/geometry_exports.h"
 #include "text_format.h"
 
 namespace s3d {

@@ -60,7 +60,7 @@
 #include "atomic_file.h"
 #include "kernels/periodic_images.h"
 #include "settle3d/errors.h"
-#include "settle3d/exports.h"
+#include "settle3d/voxels.h"
 #include "text_format.h"
 
 #if defined(__FAST_MATH__)
@@ -69,6 +69,14 @@
 
 namespace s3d {
 namespace {
+
+// Relative slack on the voxel count size / voxel_mm (see Grid above): a side that is a whole number
+// of voxels up to rounding gets no extra sliver layer.
+constexpr double kVoxelCountSlackRel = 1e-12;
+
+// A voxel size up to this much (relative) above the pack's smallest grain or shortest box side is
+// still accepted (check_voxel_for_pack): one given equal to it passes whatever its rounding.
+constexpr double kVoxelSizeSlackRel = 1e-12;
 
 // ---- Exact 2D orientation with a simulation-of-simplicity tie break ------------------------------
 
@@ -174,7 +182,7 @@ Grid make_grid(const Scene& scene, const VoxelOptions& options) {
       throw InputError(std::string("voxel image: box size along ") + axis[a] + " must be positive, got " +
                        number(size));
     const double q = size / v;
-    n[a] = std::max(1.0, std::ceil(q - q * 1e-12));
+    n[a] = std::max(1.0, std::ceil(q - q * kVoxelCountSlackRel));
     total *= n[a];
   }
   // Compared in double first: an absurd voxel size would overflow the integer product.
@@ -552,7 +560,7 @@ void check_voxel_for_pack(const Pack& pack, double voxel_mm, const std::string& 
     if (g.sieve_diameter > 0.0) smallest = std::min(smallest, g.sieve_diameter);
   const double box = std::min({pack.scene.box_size[0], pack.scene.box_size[1], pack.scene.box_size[2]});
   const double largest = std::min(smallest, box);
-  if (!std::isfinite(voxel_mm) || !(voxel_mm > largest * (1.0 + 1e-12))) return;
+  if (!std::isfinite(voxel_mm) || !(voxel_mm > largest * (1.0 + kVoxelSizeSlackRel))) return;
   // The suggestion rounded down to 3 digits, so that it is itself accepted.
   const double step = std::pow(10.0, std::floor(std::log10(largest)) - 2.0);
   auto brief = [](double v) {

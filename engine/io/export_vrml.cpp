@@ -1,5 +1,5 @@
 #include "grain_text.h"
-#include "settle3d/exports.h"
+#include "settle3d/geometry_exports.h"
 #include "viewer_text.h"
 
 namespace s3d {

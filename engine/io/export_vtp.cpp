@@ -12,8 +12,7 @@
 #include <string>
 
 #include "atomic_file.h"
-#include "settle3d/exports.h"
-#include "text_format.h"
+#include "settle3d/geometry_exports.h"
 #include "vtk_xml.h"
 
 namespace s3d {
@@ -33,11 +32,11 @@ void write_vtp(const Pack& pack, const std::filesystem::path& path) {
   VtkDataset d;
   d.type = "PolyData";
   d.comment = "settle3d pack, units mm, y up; cells are triangles with their grain's data";
-  d.piece_attributes = " NumberOfPoints=\"";
-  append_number(d.piece_attributes, static_cast<unsigned long long>(points));
-  d.piece_attributes += "\" NumberOfVerts=\"0\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"";
-  append_number(d.piece_attributes, static_cast<unsigned long long>(cells));
-  d.piece_attributes += "\"";
+  d.piece_attributes = vtk_counts({{"NumberOfPoints", points},
+                                   {"NumberOfVerts", 0},
+                                   {"NumberOfLines", 0},
+                                   {"NumberOfStrips", 0},
+                                   {"NumberOfPolys", cells}});
   d.sections.push_back(
       {"CellData",
        " Scalars=\"grain_id\"",

@@ -5,9 +5,20 @@
 #include <cstdio>
 
 #include "png_writer.h"
-#include "settle3d/exports.h"
+#include "settle3d/pictures.h"
 
 namespace s3d {
+namespace {
+
+// The last tick is drawn when the stepped position lies within this of the axis end, relative to
+// the span: its rounding must not drop the tick at the end.
+constexpr double kTickEndSlackRel = 1e-9;
+
+// A tick within this of zero, relative to the span, is labelled 0, not as the rounding left it
+// (-1.4e-17).
+constexpr double kZeroLabelRel = 1e-12;
+
+}  // namespace
 
 void write_profile_png(const PorosityProfile& profile, const std::filesystem::path& path) {
   const int w = 900, h = 500, left = 90, right = 30, top = 30, bottom = 70;
@@ -27,10 +38,10 @@ void write_profile_png(const PorosityProfile& profile, const std::filesystem::pa
   const double span = x1 - x0;
   double step = std::pow(10.0, std::floor(std::log10(span / 5.0)));
   if (span / step > 10) step *= 2;
-  for (double x = std::ceil(x0 / step) * step; x <= x1 + 1e-9 * span; x += step) {
+  for (double x = std::ceil(x0 / step) * step; x <= x1 + kTickEndSlackRel * span; x += step) {
     const int X = px(x);
     img.line(X, h - bottom, X, h - bottom + 6, black);
-    std::snprintf(label, sizeof label, "%g", std::fabs(x) < 1e-12 * span ? 0.0 : x);
+    std::snprintf(label, sizeof label, "%g", std::fabs(x) < kZeroLabelRel * span ? 0.0 : x);
     img.text(X - RgbImage::text_width(label, 2) / 2, h - bottom + 12, label, 2, black);
   }
   img.line(left, top, left, h - bottom, black);

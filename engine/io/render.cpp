@@ -14,10 +14,14 @@
 #include "pack_geometry.h"
 #include "png_writer.h"
 #include "settle3d/errors.h"
-#include "settle3d/exports.h"
+#include "settle3d/geometry_exports.h"
 
 namespace s3d {
 namespace {
+
+// The shadow ray starts this far off the surface, relative to the scene's bounding radius: far
+// above Embree's float rounding (~1e-7 relative), so it does not hit the face it leaves.
+constexpr double kShadowOffsetRel = 1e-4;
 
 // The pack's triangles as one Embree mesh, coordinates relative to `centre`, and each triangle's
 // grain (grains may differ in triangle count).
@@ -125,7 +129,7 @@ void trace_pixels(const PackScene& ps, const Pack& pack, const Camera& cam, cons
         if (o.shadows && lit > 0.0) {
           const Vec3 p = eye + double(rh.ray.tfar) * d;
           RTCRay sr{};
-          const Vec3 so = p + (1e-4 * radius) * n;
+          const Vec3 so = p + (kShadowOffsetRel * radius) * n;
           sr.org_x = float(so.x), sr.org_y = float(so.y), sr.org_z = float(so.z);
           sr.dir_x = float(light.x), sr.dir_y = float(light.y), sr.dir_z = float(light.z);
           sr.tnear = 0.0f;

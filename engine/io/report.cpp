@@ -6,7 +6,7 @@
 
 #include "atomic_file.h"
 #include "json_writer.h"
-#include "settle3d/exports.h"
+#include "settle3d/report.h"
 #include "settle3d/pack_file.h"
 #include "settle3d/version.h"
 
@@ -153,7 +153,7 @@ void report_members(JsonWriter& j, const Pack& pack, const PackAnalysis& a) {
   j.key("removed_sliding").value(ull(st.removed_sliding));
   j.key("removed_jammed").value(ull(st.removed_jammed));
   j.key("forced_stops").value(ull(st.forced_stops));
-  j.key("stop_reason").value(st.stop_reason);
+  j.key("stop_reason").value(stop_reason_name(st.stop_reason));
   j.key("warnings").begin_array();
   for (const std::string& w : run_warnings(pack, a)) j.value(w);
   j.end_array();
@@ -326,7 +326,7 @@ std::string summary(const Pack& pack, const PackAnalysis& a) {
                 a.grains_in_box, a.grains_settled, (unsigned long long)pack.stats.grains_generated,
                 (unsigned long long)pack.stats.removed_sliding,
                 (unsigned long long)pack.stats.removed_jammed,
-                (unsigned long long)pack.stats.forced_stops, pack.stats.stop_reason.c_str(),
+                (unsigned long long)pack.stats.forced_stops, stop_reason_name(pack.stats.stop_reason),
                 a.grain_volume_mm3, a.bulk_volume_mm3, a.inner_surface_mm2,
                 100.0 * a.porosity_total, 100.0 * a.porosity_effective,
                 a.sorting.paper_p75_over_p25, a.sorting.trask_sqrt_q3_over_q1, pack.stats.elapsed_s,

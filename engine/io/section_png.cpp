@@ -7,7 +7,8 @@
 #include <vector>
 
 #include "png_writer.h"
-#include "settle3d/exports.h"
+#include "settle3d/geometry_exports.h"
+#include "settle3d/pictures.h"
 #include "settle3d/sections.h"
 
 namespace s3d {

@@ -2,7 +2,7 @@
 
 #include <array>
 
-#include "settle3d/exports.h"
+#include "settle3d/geometry_exports.h"
 #include "text_format.h"
 
 namespace s3d {

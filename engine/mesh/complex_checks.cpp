@@ -77,13 +77,10 @@ bool Complex::transaction_valid(std::int32_t a, std::int32_t b) const {
         if (face_of(x, g)) return true;
       return false;
     };
-    Vec3 lo = tf.p[0], hi = tf.p[0];
-    for (const Vec3& p : tf.p) {
-      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-      hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-    }
+    Aabb box;
+    for (const Vec3& p : tf.p) box.grow(p);
     bool bad = false;
-    visit_faces(lo - pad, hi + pad, [&](std::uint32_t x) {
+    visit_faces(box.lo - pad, box.hi + pad, [&](std::uint32_t x) {
       if (bad) return;
       if (x >= txn_.first_face && x <= f) return;  // pairs of new faces: once
       const Face& fx = faces_[x];

@@ -175,16 +175,10 @@ bool Complex::edge_of_only(std::uint64_t e, std::int32_t g, std::int32_t h) cons
 // Pairs of edges (of a, of b) within the radius, closest first, with their distance.
 std::vector<std::tuple<double, std::uint64_t, std::uint64_t>> Complex::near_edge_pairs(std::int32_t a, std::int32_t b) {
   // Only edges of a within the radius of b's box.
-  Vec3 b_lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-            std::numeric_limits<double>::infinity()};
-  Vec3 b_hi = -1.0 * b_lo;
-  for (std::uint32_t n : grain_nodes(b)) {
-    const Vec3 p = pos_[n];
-    b_lo = {std::min(b_lo.x, p.x), std::min(b_lo.y, p.y), std::min(b_lo.z, p.z)};
-    b_hi = {std::max(b_hi.x, p.x), std::max(b_hi.y, p.y), std::max(b_hi.z, p.z)};
-  }
-  b_lo = b_lo - Vec3{r_, r_, r_};
-  b_hi = b_hi + Vec3{r_, r_, r_};
+  Aabb b_box;
+  for (std::uint32_t n : grain_nodes(b)) b_box.grow(pos_[n]);
+  b_box = b_box.expanded(r_);
+  const Vec3 b_lo = b_box.lo, b_hi = b_box.hi;
   std::vector<std::uint64_t> edges_a;
   for (std::uint32_t f : grain_faces_[static_cast<std::size_t>(a)])
     if (faces_[f].alive && face_of(faces_[f], a) && !box_outside(tri_lo(tri(f)), tri_hi(tri(f)), b_lo, b_hi))

@@ -14,40 +14,40 @@
 namespace s3d {
 namespace {
 
-// pack.node, pack.ele: TetGen's formats, numbered from 1; each tetrahedron's attribute is its
-// region (0 pore, grain id + 1).
-std::string node_text(const TetSoup& mesh) {
-  const std::size_t nodes = mesh.points.size() / 3;
-  std::string out = "# settle3d pack mesh: nodes (units mm, y up)\n";
-  append_number(out, static_cast<unsigned long long>(nodes));
-  out += " 3 0 0\n";
-  for (std::size_t i = 0; i < nodes; ++i) {
+// A TetGen table (.node, .ele): a comment line, "<count><header>", then one row per item,
+// numbered from 1, its numbers after the row number written by `row`.
+template <class Row>
+std::string tetgen_table(const char* comment, std::size_t count, const char* header, const Row& row) {
+  std::string out = comment;
+  append_number(out, static_cast<unsigned long long>(count));
+  out += header;
+  for (std::size_t i = 0; i < count; ++i) {
     append_number(out, static_cast<unsigned long long>(i + 1));
-    for (std::size_t k = 0; k < 3; ++k) {
-      out += ' ';
-      append_number(out, mesh.points[3 * i + k]);
-    }
+    row(i, out);
     out += '\n';
   }
   return out;
 }
 
+void append_numbers(std::string& out, auto... values) { ((out += ' ', append_number(out, values)), ...); }
+
+// pack.node, pack.ele: TetGen's formats, numbered from 1; each tetrahedron's attribute is its
+// region (0 pore, grain id + 1).
+std::string node_text(const TetSoup& mesh) {
+  return tetgen_table("# settle3d pack mesh: nodes (units mm, y up)\n", mesh.points.size() / 3, " 3 0 0\n",
+                      [&](std::size_t i, std::string& out) {
+                        append_numbers(out, mesh.points[3 * i], mesh.points[3 * i + 1], mesh.points[3 * i + 2]);
+                      });
+}
+
 std::string ele_text(const TetSoup& mesh) {
-  const std::size_t tets = mesh.region.size();
-  std::string out = "# settle3d pack mesh: tetrahedra, attribute = region (0 pore, grain id + 1)\n";
-  append_number(out, static_cast<unsigned long long>(tets));
-  out += " 4 1\n";
-  for (std::size_t t = 0; t < tets; ++t) {
-    append_number(out, static_cast<unsigned long long>(t + 1));
-    for (std::size_t k = 0; k < 4; ++k) {
-      out += ' ';
-      append_number(out, static_cast<unsigned long long>(mesh.tets[4 * t + k] + 1));
-    }
-    out += ' ';
-    append_number(out, static_cast<unsigned long long>(mesh.region[t]));
-    out += '\n';
-  }
-  return out;
+  using ull = unsigned long long;
+  return tetgen_table("# settle3d pack mesh: tetrahedra, attribute = region (0 pore, grain id + 1)\n",
+                      mesh.region.size(), " 4 1\n", [&](std::size_t t, std::string& out) {
+                        const int* v = mesh.tets.data() + 4 * t;
+                        append_numbers(out, ull(v[0] + 1), ull(v[1] + 1), ull(v[2] + 1), ull(v[3] + 1),
+                                       ull(mesh.region[t]));
+                      });
 }
 
 // pack.vtu: cell data region and grain (-1: pore), and each tetrahedron's quality, so that
@@ -57,11 +57,7 @@ std::string vtu_bytes(const TetSoup& mesh, const TetShapes& shapes) {
   VtkDataset d;
   d.type = "UnstructuredGrid";
   d.comment = "settle3d pack mesh, units mm, y up; region 0 pore, grain id + 1";
-  d.piece_attributes = " NumberOfPoints=\"";
-  append_number(d.piece_attributes, static_cast<unsigned long long>(nodes));
-  d.piece_attributes += "\" NumberOfCells=\"";
-  append_number(d.piece_attributes, static_cast<unsigned long long>(tets));
-  d.piece_attributes += "\"";
+  d.piece_attributes = vtk_counts({{"NumberOfPoints", nodes}, {"NumberOfCells", tets}});
   const auto quality = [](const char* name, const std::vector<double>& values) {
     return VtkArray{name, "Float64", 0, 8, values.size(), [&values](std::string& out) {
                       // A tetrahedron too flat for its volume to show in doubles has an infinite

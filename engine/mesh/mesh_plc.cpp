@@ -8,16 +8,12 @@
 namespace s3d {
 
 MeshPlc make_mesh_plc(const Pack& pack, const CleanSurfaces& clean, const std::array<double, 6>* window) {
-  Vec3 lo = clean.nodes[0], hi = clean.nodes[0];
-  for (const Vec3& p : clean.nodes) {
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-  }
+  Aabb nodes;
+  for (const Vec3& p : clean.nodes) nodes.grow(p);
   double largest = 0.0;
   for (const PackGrain& g : pack.grains) largest = std::max(largest, g.sieve_diameter);
   const double margin = 0.25 * largest;
-  lo = lo - Vec3{margin, margin, margin};
-  hi = hi + Vec3{margin, margin, margin};
+  Vec3 lo = nodes.expanded(margin).lo, hi = nodes.expanded(margin).hi;
   if (window) {  // the meshed box must hold the whole window, also where no grain reaches
     const auto& w = *window;
     lo = {std::min(lo.x, w[0] - margin), std::min(lo.y, w[2] - margin), std::min(lo.z, w[4] - margin)};

@@ -172,17 +172,15 @@ std::uint32_t Complex::add_face(std::array<std::uint32_t, 3> v, std::int32_t in,
   const auto id = static_cast<std::uint32_t>(faces_.size());
   faces_.push_back({v, in, out, true});
   parent_.push_back(parent);
-  Vec3 lo = pos_[v[0]], hi = pos_[v[0]];
+  Aabb box;
   for (int k = 0; k < 3; ++k) {
     node_faces_[v[k]].push_back(id);
     add_grain(v[k], in);
     if (out != kPoreRegion) add_grain(v[k], out);
     edge_faces_[edge_key(v[k], v[(k + 1) % 3])].push_back(id);
-    const Vec3 p = pos_[v[k]];
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+    box.grow(pos_[v[k]]);
   }
-  grid_.insert(id, lo, hi);
+  grid_.insert(id, box.lo, box.hi);
   grain_faces_[static_cast<std::size_t>(in)].push_back(id);
   if (out != kPoreRegion) grain_faces_[static_cast<std::size_t>(out)].push_back(id);
   return id;

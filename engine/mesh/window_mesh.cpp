@@ -18,13 +18,13 @@ Pack window_subpack(const Pack& pack, const std::array<double, 6>& w, WindowCut&
   cut.box = w;
   cut.pack_grains = pack.grains.size();
   for (std::size_t g = 0; g < pack.grains.size(); ++g) {
-    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    Aabb box;
     for (std::uint32_t i = 0; i < pack.vertex_count(g); ++i) {
       const auto v = pack.vertex(g, i);
-      for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], v[a]), hi[a] = std::max(hi[a], v[a]);
+      box.grow(Vec3{v[0], v[1], v[2]});
     }
-    bool inside = true;
-    for (int a = 0; a < 3; ++a) inside = inside && hi[a] > w[2 * a] && lo[a] < w[2 * a + 1];
+    const bool inside = box.hi.x > w[0] && box.lo.x < w[1] && box.hi.y > w[2] && box.lo.y < w[3] && box.hi.z > w[4] &&
+                        box.lo.z < w[5];
     if (!inside) continue;
     cut.original_id.push_back(static_cast<std::uint32_t>(g));
     sub.grains.push_back(pack.grains[g]);

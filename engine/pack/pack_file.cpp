@@ -18,6 +18,14 @@ namespace {
 constexpr char kMagic[8] = {'S', 'E', 'T', 'T', 'L', 'E', '3', 'D'};
 constexpr std::size_t kHeaderSize = 8 + 4 + 4 + 8;  // magic, version, reserved, payload length
 
+// Geometry check of a read pack (check_geometry): an orientation is a unit quaternion when its
+// squared norm is within kUnitQuaternionTol of 1 (dimensionless), and a vertex may lie beyond the
+// grain's bounding radius from its centre by kVertexReachSlackRel of the radius plus
+// kVertexReachSlackMm (mm): the writer's figures are right up to rounding.
+constexpr double kUnitQuaternionTol = 1e-6;
+constexpr double kVertexReachSlackRel = 1e-6;
+constexpr double kVertexReachSlackMm = 1e-9;
+
 // Little-endian writer and reader of fixed-size fields.
 void put_little_endian(char* out, std::uint64_t v, int n) {
   if constexpr (std::endian::native == std::endian::little) {
@@ -152,6 +160,22 @@ std::string pack_hash_hex(const Pack& pack) {
   return buf;
 }
 
+const char* stop_reason_name(StopReason reason) {
+  switch (reason) {
+    case StopReason::none: return "";
+    case StopReason::full: return "full";
+    case StopReason::max_grains: return "max_grains";
+    case StopReason::interrupted: return "interrupted";
+  }
+  return "";
+}
+
+std::optional<StopReason> stop_reason_named(const std::string& name) {
+  for (StopReason r : {StopReason::none, StopReason::full, StopReason::max_grains, StopReason::interrupted})
+    if (name == stop_reason_name(r)) return r;
+  return std::nullopt;
+}
+
 void write_pack_file(const Pack& pack, const std::filesystem::path& path, std::uint32_t version) {
   if (version < 1 || version > kPackFileVersion)
     throw InputError(path.string() + ": cannot write pack format " + std::to_string(version) + " (1 to " +
@@ -176,7 +200,7 @@ void write_pack_file(const Pack& pack, const std::filesystem::path& path, std::u
   w.f64(st.elapsed_s);
   w.u32(static_cast<std::uint32_t>(st.threads));
   w.u32(st.above_in_a_row);
-  w.str(st.stop_reason);
+  w.str(stop_reason_name(st.stop_reason));
   if (version >= 2) {
     w.u32(st.layer);
     w.u64(st.layer_first_grain);
@@ -226,8 +250,9 @@ void check_geometry(const Pack& pack, const Reader& r) {
         r.fail(where(i) + "its centre is not a number or lies absurdly far from the box");
     double norm = 0.0;
     for (const double q : g.orientation) norm += q * q;
-    if (!std::isfinite(norm) || std::abs(norm - 1.0) > 1e-6) r.fail(where(i) + "its orientation is not a unit quaternion");
-    const double limit = g.bounding_radius * (1.0 + 1e-6) + 1e-9;
+    if (!std::isfinite(norm) || std::abs(norm - 1.0) > kUnitQuaternionTol)
+      r.fail(where(i) + "its orientation is not a unit quaternion");
+    const double limit = g.bounding_radius * (1.0 + kVertexReachSlackRel) + kVertexReachSlackMm;
     const std::uint32_t count = pack.shapes[g.shape].vertex_count;
     for (std::uint32_t k = 0; k < count; ++k) {
       const double* v = &pack.vertices[3 * (g.first_vertex + k)];
@@ -289,7 +314,9 @@ Pack read_pack_file(const std::filesystem::path& path) {
   st.elapsed_s = r.f64();
   st.threads = static_cast<int>(r.u32());
   st.above_in_a_row = r.u32();
-  st.stop_reason = r.str();
+  const std::string reason = r.str();
+  if (const std::optional<StopReason> known = stop_reason_named(reason)) st.stop_reason = *known;
+  else r.fail("corrupt: unknown stop reason \"" + reason + "\"");
   if (version >= 2) {
     st.layer = r.u32();
     st.layer_first_grain = r.u64();

@@ -18,6 +18,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// ElementSpacing values that agree to this, relative to the first, are one cubic voxel size (a
+// header's spacings equal up to rounding).
+constexpr double kCubicSpacingRel = 1e-9;
+
+// An image's --window bound within this of a whole number (voxels) is that voxel index.
+constexpr double kWholeIndexTol = 1e-9;
+
 std::string trim(const std::string& s) {
   std::size_t a = 0, b = s.size();
   while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
@@ -127,7 +134,7 @@ void voxel_geometry(const MhdHeader& h, std::optional<double> voxel_mm, Labelled
     std::array<double, 3> e{};
     for (double& v : e)
       if (!(s >> v) || !(v > 0.0) || !std::isfinite(v)) h.where("elementspacing", "three positive sizes expected, got " + *sp);
-    if (std::abs(e[1] - e[0]) > 1e-9 * e[0] || std::abs(e[2] - e[0]) > 1e-9 * e[0])
+    if (std::abs(e[1] - e[0]) > kCubicSpacingRel * e[0] || std::abs(e[2] - e[0]) > kCubicSpacingRel * e[0])
       h.where("elementspacing", "the solvers need cubic voxels, got " + *sp);
     spacing = e[0];
   }
@@ -318,7 +325,7 @@ LabelledImage crop_window(const LabelledImage& image, const std::array<double, 6
     const double rounded = std::round(at);
     if (!std::isfinite(at))
       throw InputError("--window: not a number");
-    if (!mm && std::abs(at - rounded) > 1e-9)
+    if (!mm && std::abs(at - rounded) > kWholeIndexTol)
       throw InputError("--window: an image's window is in voxel indices (whole numbers), got " + std::to_string(window[k]));
     if (rounded < 0.0 || rounded > static_cast<double>(image.dims[a])) {
       std::ostringstream what;

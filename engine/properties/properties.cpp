@@ -21,6 +21,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// A fluid's shear modulus (given as 0) in the elastic solve, relative to its bulk modulus: nearly
+// no shear stiffness, but a nonsingular voxel stiffness (a material default, not a tolerance).
+constexpr double kFluidShearRel = 1e-5;
+
 const char* axis_name_of(int a) { return a == 0 ? "x" : a == 1 ? "y" : "z"; }
 
 // Memory a solve takes, bytes, from what the solvers hold per unknown (measured on packs and
@@ -146,7 +150,7 @@ ElasticSummary elastic_moduli(const LabelledImage& image, const PropertiesOption
                        std::to_string(label) + "=quartz) or give them (--moduli " + name + "=K_GPA:G_GPA)");
     double bulk = m->second[0], shear = m->second[1];
     if (!(bulk > 0.0) || !(shear >= 0.0)) throw InputError("--moduli " + name + ": bulk > 0 and shear >= 0 GPa needed");
-    if (shear == 0.0) shear = 1e-5 * bulk;  // a fluid: nearly no shear stiffness, but a nonsingular voxel
+    if (shear == 0.0) shear = kFluidShearRel * bulk;  // a fluid: nearly no shear stiffness, but a nonsingular voxel
     phases[p] = {bulk, shear};
     e.phase_moduli_gpa[name] = {bulk, m->second[1]};
     const auto d = o.density.find(name);

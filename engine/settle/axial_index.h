@@ -24,6 +24,10 @@
 
 namespace s3d {
 
+// Slack of the scan's reach below a query's low end, relative to the largest |z| plus the longest
+// item (dimensionless): covers the rounding of a - longest, an ulp or so of the coordinates.
+inline constexpr double kAxialReachSlackRel = 1e-12;
+
 // A settled feature's extents, for a query.
 struct FeatureExtent {
   double zlo, zhi;    // axial
@@ -171,7 +175,7 @@ inline void AxialIndex::build() {
   }
   // An item with hi >= a has lo >= a - (hi - lo); the rounding of a - longest can exceed that by
   // an ulp of the coordinates, so the scan starts a little lower (the tests decide).
-  reach_ = longest + 1e-12 * (largest + longest);
+  reach_ = longest + kAxialReachSlackRel * (largest + longest);
   buckets_ = std::clamp<std::size_t>(n / 2, 1, 4096);
   const double span = n > 0 ? zmax - zmin_ : 0.0;
   inv_width_ = span > 0.0 ? double(buckets_) / span : 0.0;

@@ -7,8 +7,20 @@ namespace s3d {
 
 namespace {
 
+// Slack on the cell count size / cell_mm (cells): a side that is a whole number of cells up to
+// rounding gets no extra sliver cell.
+constexpr double kCellCountSlack = 1e-9;
+
+// A triangle whose x-z projected area is at most this, relative to its extent squared, is seen
+// edge-on (a vertical face) and covers no cell centre.
+constexpr double kEdgeOnAreaRel = 1e-12;
+
+// Slack on a cell centre's barycentric weights (dimensionless): a centre on an edge two triangles
+// share belongs to both instead of falling between them.
+constexpr double kCentreWeightSlack = 1e-12;
+
 std::size_t cells_along(double size, double cell_mm) {
-  const double n = std::ceil(size / cell_mm - 1e-9);
+  const double n = std::ceil(size / cell_mm - kCellCountSlack);
   return static_cast<std::size_t>(std::clamp(n, 1.0, 1024.0));
 }
 
@@ -56,7 +68,7 @@ void DepositSurface::add_triangle(const double* px, const double* py, const doub
   const double area = (px[1] - px[0]) * (pz[2] - pz[0]) - (px[2] - px[0]) * (pz[1] - pz[0]);
   const double extent = std::max({std::fabs(px[1] - px[0]), std::fabs(px[2] - px[0]), std::fabs(pz[1] - pz[0]),
                                   std::fabs(pz[2] - pz[0])});
-  if (!(std::fabs(area) > 1e-12 * extent * extent)) return;  // edge-on, degenerate or not finite
+  if (!(std::fabs(area) > kEdgeOnAreaRel * extent * extent)) return;  // edge-on, degenerate or not finite
   const double inv = 1.0 / area;
   const double top = std::max({py[0], py[1], py[2]});
   // Cell i's centre is x0 + (i + 0.5) hx: the centres within [min, max] of the projection.
@@ -79,7 +91,7 @@ void DepositSurface::add_triangle(const double* px, const double* py, const doub
   }
   // A centre on a shared edge belongs to both triangles (a small tolerance keeps it from
   // falling between them); the height is clamped to the triangle's own.
-  const double tol = -1e-12;
+  const double tol = -kCentreWeightSlack;
   for (long long k = k0; k <= k1; ++k) {
     const std::size_t row = wrap(k, nz_, periodic_);
     if (row == kOutside) continue;

@@ -13,6 +13,10 @@ namespace {
 // A finer level is not worth more cells than this (4 bytes each).
 constexpr std::size_t kMaxCellsPerLevel = std::size_t(1) << 24;
 
+// Margin on a grain's bounding radius (relative to it) when its level is chosen: its vertices,
+// rounded about the CG, may reach a little beyond the radius and must stay within the cell reach.
+constexpr double kLevelFitSlackRel = 1e-6;
+
 }  // namespace
 
 FiniteVolumeGrid::FiniteVolumeGrid(Vec3 origin, Vec3 size, double height, double cell_size,
@@ -50,7 +54,7 @@ void FiniteVolumeGrid::insert(std::uint32_t id, Vec3 cg, double bounding_radius)
   // The finest level whose cells the grain fits, with a margin for the rounding of its vertices
   // about the CG; level 0 takes any grain.
   std::size_t k = levels_.size() - 1;
-  while (k > 0 && bounding_radius * (1.0 + 1e-6) > levels_[k].reach) --k;
+  while (k > 0 && bounding_radius * (1.0 + kLevelFitSlackRel) > levels_[k].reach) --k;
   Level& level = levels_[k];
   const int i = cell_index(cg.x, origin_.x, level.cell, level.nx);
   const int j = cell_index(cg.y, origin_.y, level.cell, level.ny);

@@ -80,10 +80,10 @@ void turn_grain(FallingGrain& grain, const RotationAxis& axis, double angle) {
   grain.set_pose(q * grain.orientation(), cg);
 }
 
-Pathway::Pathway(const Scene& scene, GridView& view, VerticalDrop& drop,
+Pathway::Pathway(const Processes& processes, const Boundary& boundary, GridView& view, VerticalDrop& drop,
                  std::optional<std::uint64_t> trace_grain, KernelVariant kernels, bool sweep_first_try)
-    : scene_(scene), boundary_(Boundary::of(scene)), drop_(drop), trace_grain_(trace_grain) {
-  if (scene.rotation) {
+    : processes_(processes), boundary_(boundary), drop_(drop), trace_grain_(trace_grain) {
+  if (processes.rotation) {
     finder_.emplace(view, boundary_, kernels);
     sweep_.emplace(view, boundary_, kernels, sweep_first_try);
   }
@@ -285,7 +285,7 @@ bool Pathway::try_turn(FallingGrain& grain, const Motion& m) {
 
 
 bool Pathway::slides_off(const std::vector<Vec3>& points, const std::vector<int>& hull, Vec3 cg) const {
-  if (!scene_.sliding || hull.size() < 3) return false;
+  if (!processes_.sliding || hull.size() < 3) return false;
   // The contact plane (section 11) is that of a contact triangle under the CG. With more than
   // three contacts several triangles of support-polygon corners hold the CG's projection; the
   // grain rests on the flattest of them, so it slides only if even that one is too steep.
@@ -302,7 +302,7 @@ bool Pathway::slides_off(const std::vector<Vec3>& points, const std::vector<int>
   // The CG is inside the polygon (the grain is stable), so some corner triangle holds it; if
   // rounding on an edge left none, there is nothing steeper to go by than the polygon's fan.
   if (!std::isfinite(flattest)) flattest = contact_plane_slope(points[hull[0]], points[hull[1]], points[hull[2]]);
-  return flattest > scene_.friction_angle_deg * kPi / 180.0;
+  return flattest > processes_.friction_angle_deg * kPi / 180.0;
 }
 
 void Pathway::trace(const char* format, ...) {
@@ -330,7 +330,7 @@ bool Pathway::stopped_by_box() const {
     on_floor |= c.kind == ContactKind::floor;
     on_wall |= c.kind == ContactKind::wall;
   }
-  return (on_floor && scene_.floor == FloorMode::stop) || (on_wall && scene_.sides == SidesMode::stop);
+  return (on_floor && processes_.floor == FloorMode::stop) || (on_wall && processes_.sides == SidesMode::stop);
 }
 
 // Blocked at once: the other contacts do not let the grain tip the nearest way. Tries motions that
@@ -390,7 +390,7 @@ PathwayResult Pathway::run(FallingGrain& grain) {
   trace_ = trace_lines_ && trace_grain_ && *trace_grain_ == grain.spec().index;
   PathwayResult result;
   fall(grain, result);
-  if (!scene_.rotation) return result;  // "t" models settle at the first contact
+  if (!processes_.rotation) return result;  // "t" models settle at the first contact
 
   const double size = grain.spec().prototype.sieve_diameter;
   const double tol = kern::kContactRelTol * size;
@@ -402,7 +402,7 @@ PathwayResult Pathway::run(FallingGrain& grain) {
   double window_start_y = grain.cg().y;
   while (true) {
     const std::uint32_t moves = result.translations + result.rotations;
-    if (moves >= scene_.max_steps) {
+    if (moves >= processes_.max_steps) {
       result.forced_stop = true;
       return result;
     }

@@ -49,7 +49,9 @@ struct PathwayResult {
 class Pathway {
  public:
   // trace_grain: stream index of a grain whose every move is described in the trace (set_trace).
-  Pathway(const Scene& scene, GridView& view, VerticalDrop& drop,
+  // The processes are the layer's (processes_of); only what they ask for is set up: no contact
+  // finder nor rotation sweep for translation alone.
+  Pathway(const Processes& processes, const Boundary& boundary, GridView& view, VerticalDrop& drop,
           std::optional<std::uint64_t> trace_grain = std::nullopt, KernelVariant kernels = KernelVariant::batched,
           bool sweep_first_try = true);
 
@@ -91,7 +93,7 @@ class Pathway {
   bool stopped_by_box() const;
   bool turn_the_freest(FallingGrain& grain, const std::vector<const Contact*>& supports, double size);
 
-  const Scene& scene_;
+  const Processes processes_;
   Boundary boundary_;
   VerticalDrop& drop_;
   std::optional<ContactFinder> finder_;

@@ -37,6 +37,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Floor on the grid's cell size, relative to the box's wider horizontal side: a library of tiny
+// (or zero-size) grains still gets positive cells, at most a thousand across (a floor, not a
+// tolerance).
+constexpr double kMinCellRelBox = 1e-3;
+
 // One per thread: its own view of the grid, drop and pathways (contact finder, sweep) and their
 // scratch buffers, one pathway per set of processes the layers use. They only read the store,
 // the grid and the ray index.
@@ -44,30 +49,24 @@ struct Worker {
   GridView view;
   VerticalDrop drop;
   std::vector<std::unique_ptr<Pathway>> pathways;
-  Worker(const std::vector<Scene>& process_scenes, const SettledStore& st, const FiniteVolumeGrid& g,
-         const RayIndex* r, double floor_y, std::optional<std::uint64_t> trace, KernelVariant kernels,
-         bool sweep_first_try)
+  Worker(const std::vector<Processes>& process_sets, const Boundary& boundary, const SettledStore& st,
+         const FiniteVolumeGrid& g, const RayIndex* r, double floor_y, std::optional<std::uint64_t> trace,
+         KernelVariant kernels, bool sweep_first_try)
       : view(g, st), drop(view, r, floor_y, kernels) {
-    for (const Scene& s : process_scenes)
-      pathways.push_back(std::make_unique<Pathway>(s, view, drop, trace, kernels, sweep_first_try));
+    for (const Processes& p : process_sets)
+      pathways.push_back(std::make_unique<Pathway>(p, boundary, view, drop, trace, kernels, sweep_first_try));
   }
 };
 
-// The scene as each distinct set of layer processes sees it (a pathway reads its processes from
-// its scene), and which of them each layer uses. A scene with one layer has one.
-std::vector<Scene> process_scenes(const Scene& scene, std::vector<std::uint32_t>& of_layer) {
-  std::vector<Scene> out;
+// Each distinct set of layer processes, and which of them each layer uses. A scene with one
+// layer has one.
+std::vector<Processes> process_sets(const Scene& scene, std::vector<std::uint32_t>& of_layer) {
+  std::vector<Processes> out;
   for (const Layer& layer : scene.layers) {
+    const Processes p = processes_of(scene, layer);
     std::uint32_t k = 0;
-    while (k < out.size() && !(out[k].rotation == layer.rotation && out[k].sliding == layer.sliding &&
-                               out[k].friction_angle_deg == layer.friction_angle_deg))
-      ++k;
-    if (k == out.size()) {
-      out.push_back(scene);
-      out.back().rotation = layer.rotation;
-      out.back().sliding = layer.sliding;
-      out.back().friction_angle_deg = layer.friction_angle_deg;
-    }
+    while (k < out.size() && !(out[k] == p)) ++k;
+    if (k == out.size()) out.push_back(p);
     of_layer.push_back(k);
   }
   return out;
@@ -83,13 +82,14 @@ class Run final : public SettlingClient {
         library_(scene),
         origin_(scene_origin(scene)),
         size_(scene_size(scene)),
-        process_scenes_(process_scenes(scene, layer_process_)),
+        process_sets_(process_sets(scene, layer_process_)),
+        boundary_(Boundary::of(scene)),
         grain_cap_(foundation_grains + scene.max_grains),
         store_(library_.topologies, grain_cap_),
         // Cells one largest grain across, and finer levels down to the smallest grain; the grid
         // reaches a few grains above the box top, where the last grains of a full box settle.
         grid_(origin_, size_, size_.y + 4.0 * library_.largest_diameter,
-              std::max(library_.largest_diameter, 1e-3 * std::max(size_.x, size_.z)),
+              std::max(library_.largest_diameter, kMinCellRelBox * std::max(size_.x, size_.z)),
               scene.sides == SidesMode::periodic, store_.capacity(), library_.smallest_sieve),
         periodic_(scene.sides == SidesMode::periodic),
         layer_(scene.first_own_layer) {
@@ -104,7 +104,7 @@ class Run final : public SettlingClient {
     }
     stream_.emplace(scene_, library_, layer_, 0);
     for (int w = 0; w < threads; ++w)
-      workers_.push_back(std::make_unique<Worker>(process_scenes_, store_, grid_,
+      workers_.push_back(std::make_unique<Worker>(process_sets_, boundary_, store_, grid_,
                                                   rays_ ? &*rays_ : nullptr, origin_.y,
                                                   options.trace_grain, options.kernels, options.sweep_first_try));
   }
@@ -139,12 +139,12 @@ class Run final : public SettlingClient {
     if (surface_)
       for (std::uint32_t id = 0; id < store_.size(); ++id) add_to_surface(id);
     stats_ = pack.stats;
-    stats_.stop_reason.clear();
+    stats_.stop_reason = StopReason::none;
     processed_ = pack.stats.grains_generated;
   }
 
   Pack finish(std::uint64_t resettled, double elapsed_s) {
-    if (stats_.stop_reason.empty()) stats_.stop_reason = "max_grains";
+    if (stats_.stop_reason == StopReason::none) stats_.stop_reason = StopReason::max_grains;
     stats_.resettled += resettled;
     for (const auto& w : workers_) {
       const DropStats& ds = w->drop.stats();
@@ -246,7 +246,7 @@ class Run final : public SettlingClient {
     const bool last_layer = layer_ + 1 == scene_.layers.size();
     if (last_layer ? above_in_a_row_ >= scene_.layers[layer_].full_after : surface_->reached(0.5)) {
       if (layer_ + 1 == scene_.layers.size()) {
-        stats_.stop_reason = "full";
+        stats_.stop_reason = StopReason::full;
         return CommitResult::over;
       }
       if (store_.size() >= grain_cap_) return CommitResult::over;
@@ -296,8 +296,9 @@ class Run final : public SettlingClient {
   const RunOptions& options_;
   const GrainLibrary library_;
   const Vec3 origin_, size_;
-  std::vector<std::uint32_t> layer_process_;  // per layer: index into process_scenes_
-  const std::vector<Scene> process_scenes_;
+  std::vector<std::uint32_t> layer_process_;  // per layer: index into process_sets_
+  const std::vector<Processes> process_sets_;
+  const Boundary boundary_;
   const std::uint64_t grain_cap_;
   SettledStore store_;
   FiniteVolumeGrid grid_;
@@ -330,8 +331,9 @@ void check_resumable(const Scene& scene, const Pack& previous, const RunOptions&
   if (previous.scene.text != scene.text)
     throw InputError(file + ": was made from another scene than " + scene.source.string() +
                      " (a run resumes with the scene file it started from)");
-  if (previous.stats.stop_reason != "interrupted")
-    throw InputError(file + ": that run is complete (stopped: " + previous.stats.stop_reason + "); nothing to resume");
+  if (previous.stats.stop_reason != StopReason::interrupted)
+    throw InputError(file + ": that run is complete (stopped: " + stop_reason_name(previous.stats.stop_reason) +
+                     "); nothing to resume");
   if (options.seed && *options.seed != previous.scene.seed)
     throw InputError("run: --seed " + std::to_string(*options.seed) + " differs from the seed of " + file + " (" +
                      std::to_string(previous.scene.seed) + ")");
@@ -364,7 +366,7 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
     if (!options.max_grains) scene.max_grains = options.resume->scene.max_grains;
   }
   if (options.on) {
-    if (options.on->stats.stop_reason == "interrupted")
+    if (options.on->stats.stop_reason == StopReason::interrupted)
       throw InputError(options.on_name + ": that run was interrupted; finish it with --resume before depositing on it");
     scene = stack_scenes(options.on->scene, scene, options.on_name);
   } else if (options.resume && !options.resume->scene.foundation.empty()) {
@@ -384,8 +386,8 @@ Pack run_scene(const Scene& input, const RunOptions& options) {
 
   SpeculativeScheduler scheduler(threads, run.store(), scene.sides == SidesMode::periodic, scene_size(scene));
   if (run.below_cap() == CommitResult::next && !(options.stop && options.stop->load())) scheduler.run(run);
-  if (run.interrupted() || (options.stop && options.stop->load() && run.stats().stop_reason.empty()))
-    run.stats().stop_reason = "interrupted";
+  if (run.interrupted() || (options.stop && options.stop->load() && run.stats().stop_reason == StopReason::none))
+    run.stats().stop_reason = StopReason::interrupted;
   const double elapsed = run.elapsed();
   if (options.progress) {
     Progress last = run.progress_now();

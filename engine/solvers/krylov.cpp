@@ -14,6 +14,14 @@ void check_cancel(const SolveControl& c) {
   if (c.cancel && c.cancel->load()) throw Cancelled("the solve was cancelled");
 }
 
+// b = 0: x = 0 solves it exactly.
+SolveReport zero_solution(std::span<double> x) {
+  fill(x, 0.0);
+  SolveReport report;
+  report.converged = true;
+  return report;
+}
+
 }  // namespace
 
 SolveReport flexible_cg(const Apply& a, const Apply& m, std::span<const double> b, std::span<double> x,
@@ -26,11 +34,7 @@ SolveReport flexible_cg(const Apply& a, const Apply& m, std::span<const double> 
   });
   SolveReport report;
   const double bnorm = norm2(b);
-  if (bnorm == 0.0) {
-    fill(x, 0.0);
-    report.converged = true;
-    return report;
-  }
+  if (bnorm == 0.0) return zero_solution(x);
   report.relative_residual = norm2(r) / bnorm;
   if (report.relative_residual <= control.tolerance) {
     report.converged = true;
@@ -110,11 +114,7 @@ SolveReport fgmres(const Apply& a, const Apply& m, std::span<const double> b, st
   auto H = [&](int i, int j) -> double& { return h[static_cast<std::size_t>(i) * mr + j]; };
   SolveReport report;
   const double bnorm = norm2(b);
-  if (bnorm == 0.0) {
-    fill(x, 0.0);
-    report.converged = true;
-    return report;
-  }
+  if (bnorm == 0.0) return zero_solution(x);
   int total = 0;
   while (true) {
     // r = b - A x, the first basis vector.

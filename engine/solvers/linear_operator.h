@@ -15,11 +15,36 @@
 #include <vector>
 
 #include "large_page_buffer.h"
+#include "vector_ops.h"
 
 namespace s3d::solvers {
 
 // A grid cell (i, j, k) of the voxel grid an unknown belongs to, for the geometric aggregation.
 using GridCell = std::array<std::int32_t, 3>;
+
+// y = D x - sum over the six face neighbours j of w(i, d) x_j (the seven-point operators on voxels:
+// conduction, the pressure commutator); nb[d][i] is the neighbour across face d, or no_neighbour.
+template <class Weight>
+void apply_seven_point(std::size_t n, const Buffer<double>& diag, const std::array<Buffer<std::uint32_t>, 6>& nb,
+                       const Weight& w, std::span<const double> x, std::span<double> y) {
+  constexpr std::uint32_t no_neighbour = ~std::uint32_t{0};
+  for_blocks(n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      double s = diag[i] * x[i];
+      for (int d = 0; d < 6; ++d) {
+        const std::uint32_t j = nb[d][i];
+        if (j != no_neighbour) s -= w(i, d, j) * x[j];
+      }
+      y[i] = s;
+    }
+  });
+}
+
+// The cell of voxel index v (x fastest) in a grid of `dims` cells.
+inline GridCell voxel_cell(std::uint32_t v, const std::array<std::int32_t, 3>& dims) {
+  const auto nx = static_cast<std::uint32_t>(dims[0]), ny = static_cast<std::uint32_t>(dims[1]);
+  return {static_cast<std::int32_t>(v % nx), static_cast<std::int32_t>((v / nx) % ny), static_cast<std::int32_t>(v / (nx * ny))};
+}
 
 class LinearOperator {
  public:

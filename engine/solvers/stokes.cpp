@@ -110,28 +110,14 @@ class PressureOperator final : public GridOperator {
 
   std::size_t size() const override { return voxel.size(); }
   void apply(std::span<const double> x, std::span<double> y) const override {
-    for_blocks(size(), [&](std::size_t b, std::size_t e) {
-      for (std::size_t i = b; i < e; ++i) {
-        double s = diag[i] * x[i];
-        for (int d = 0; d < 6; ++d) {
-          const std::uint32_t j = nb[d][i];
-          if (j != kNone) s -= inv_d[face[d][i]] * x[j];
-        }
-        y[i] = s;
-      }
-    });
+    apply_seven_point(size(), diag, nb, [&](std::size_t i, int d, std::uint32_t) { return inv_d[face[d][i]]; }, x, y);
   }
   void diagonal(std::span<double> d) const override { copy(diag, d); }
   void for_each_off_diagonal(std::size_t i, const std::function<void(std::uint32_t, double)>& f) const override {
     for (int d = 0; d < 6; ++d)
       if (nb[d][i] != kNone) f(nb[d][i], -inv_d[face[d][i]]);
   }
-  GridCell cell(std::size_t i) const override {
-    const std::uint32_t v = voxel[i];
-    const auto nx = static_cast<std::uint32_t>(dims[0]), ny = static_cast<std::uint32_t>(dims[1]);
-    return {static_cast<std::int32_t>(v % nx), static_cast<std::int32_t>((v / nx) % ny),
-            static_cast<std::int32_t>(v / (nx * ny))};
-  }
+  GridCell cell(std::size_t i) const override { return voxel_cell(voxel[i], dims); }
   std::array<std::int32_t, 3> grid_dims() const override { return dims; }
   std::size_t bytes() const { return voxel.size() * (4 + 48 + 48 + 8); }
 };

@@ -97,8 +97,8 @@ class LayerTest : public ::testing::TestWithParam<const char*> {};
 TEST_P(LayerTest, FirstLayerIsTheSceneAloneUpToItsTop) {
   const Pack layered = run(two_layers(GetParam()));
   const Pack alone = run(first_layer_alone(GetParam()));
-  ASSERT_EQ(alone.stats.stop_reason, "full");
-  ASSERT_EQ(layered.stats.stop_reason, "full");
+  ASSERT_EQ(alone.stats.stop_reason, StopReason::full);
+  ASSERT_EQ(layered.stats.stop_reason, StopReason::full);
   const std::size_t n1 = count_layer(layered, 0);
   ASSERT_GT(n1, 0u);
   ASSERT_LE(n1, alone.grains.size());
@@ -154,7 +154,7 @@ TEST_P(LayerTest, InterruptAndResumeGiveTheSamePack) {
       if (p.settled >= stop_after) stop.store(true);
     };
     const Pack part = run_scene(scene, first);
-    ASSERT_EQ(part.stats.stop_reason, "interrupted");
+    ASSERT_EQ(part.stats.stop_reason, StopReason::interrupted);
     const fs::path path = temp_file("part.s3d");
     write_pack_file(part, path);
     const Pack saved = read_pack_file(path);
@@ -251,7 +251,7 @@ fractions = [{ min = 0.15, max = 0.25, mass_percent = 100.0 }]
   };
   const Scene scene = parse_scene(upper, "scene.toml");
   const Pack part = run_scene(scene, first);
-  ASSERT_EQ(part.stats.stop_reason, "interrupted");
+  ASSERT_EQ(part.stats.stop_reason, StopReason::interrupted);
   write_pack_file(part, file);
   const Pack saved = read_pack_file(file);
   fs::remove(file);
@@ -368,7 +368,7 @@ class LayerBoundary : public ::testing::TestWithParam<BoundaryCase> {};
 TEST_P(LayerBoundary, LayerOneEndsWithinALargestGrainOfItsTop) {
   const BoundaryCase& c = GetParam();
   const Pack p = run(boundary_scene(c), 2);
-  ASSERT_EQ(p.stats.stop_reason, "full");
+  ASSERT_EQ(p.stats.stop_reason, StopReason::full);
   double highest_centre = -1.0, highest_point = -1.0;
   std::vector<double> upper_centres;
   std::size_t lower = 0, centres_above = 0;

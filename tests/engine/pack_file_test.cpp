@@ -165,7 +165,7 @@ void expect_resume_matches(const Scene& scene, std::uint64_t stop_after, int thr
     if (p.settled >= stop_after) stop.store(true);
   };
   const Pack part = run_scene(scene, first);
-  ASSERT_EQ(part.stats.stop_reason, "interrupted");
+  ASSERT_EQ(part.stats.stop_reason, StopReason::interrupted);
   ASSERT_LT(part.grains.size(), full.grains.size());
   const fs::path path = temp_file("part.s3d");
   write_pack_file(part, path);

@@ -36,7 +36,7 @@ class Sandbox {
         view_(grid_, store_),
         rays_(store_, {scene_.box_origin[0], scene_.box_origin[1], scene_.box_origin[2]}),
         drop_(view_, &rays_, scene_.box_origin[1]),
-        pathway_(scene_, view_, drop_) {}
+        pathway_(processes_of(scene_, layers_of(scene_).front()), Boundary::of(scene_), view_, drop_) {}
 
   // A grain of kind 0 with sieve diameter d (and its class's morphology), posed as given.
   GrainSpec spec(double d, const Eigen::Quaterniond& q, double x, double z) {

@@ -57,7 +57,7 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(LayeredPack, FiningUpwardIsStableAndItsLayersEndAtTheirTops) {
   const Pack pack = run_scene(load_scene(std::string(SETTLE3D_SCENES) + "/fining_upward_tr.toml"));
   ASSERT_EQ(pack.scene.layers.size(), 3u);
-  EXPECT_EQ(pack.stats.stop_reason, "full");
+  EXPECT_EQ(pack.stats.stop_reason, StopReason::full);
   EXPECT_EQ(pack.stats.forced_stops, 0u);
   expect_no_interpenetration(pack);
   expect_every_grain_stable(pack);

@@ -61,7 +61,7 @@ struct DiagenesisResult {
   double specific_surface_per_mm = 0.0;  // pore-solid interface / bulk volume, 2/3 of the voxel faces
   double memory_estimate_gb = 0.0;
   double deposit_surface_mm = 0.0;    // as DiagenesisPlan's, of the pack before compaction
-  std::string stop_reason;            // the pack's run's
+  StopReason stop_reason = StopReason::none;  // the pack's run's
   std::vector<std::string> warnings;  // DiagenesisPlan's
 };
 

@@ -10,7 +10,35 @@ namespace s3d {
 
 class InputError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  using std::runtime_error::runtime_error;  // a whole message
+  // A located error, "FILE[:LINE]: KEY: WHAT" (line 0: none), whose parts the Python module's
+  // SceneError hands on as attributes without reading them back out of the message.
+  InputError(const std::string& file, int line, const std::string& key, const std::string& what)
+      : std::runtime_error(located_message(file, line, key, what)),
+        file_(file), key_(key), what_(what), line_(line), located_(true) {}
+
+  bool located() const { return located_; }
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+  const std::string& key() const { return key_; }
+  const std::string& message() const { return what_; }
+
+ private:
+  static std::string located_message(const std::string& file, int line, const std::string& key, const std::string& what) {
+    std::string m = file;
+    if (line > 0) {
+      m += ':';
+      m += std::to_string(line);
+    }
+    m += ": ";
+    m += key;
+    m += ": ";
+    m += what;
+    return m;
+  }
+  std::string file_, key_, what_;
+  int line_ = 0;
+  bool located_ = false;
 };
 
 // A long write or solve stopped because the user asked (a cancel flag was set): what it was

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,13 @@ struct PackShape {
   bool operator==(const PackShape&) const = default;
 };
 
+// Why a run ended: the box filled (the scene's rule), the grain cap, or an interrupt (the pack is
+// resumable); `none` while it runs. Written by name into pack.s3d, report.json and the Python
+// module ("full", "max_grains", "interrupted"; "" for none).
+enum class StopReason : std::uint8_t { none, full, max_grains, interrupted };
+const char* stop_reason_name(StopReason reason);
+std::optional<StopReason> stop_reason_named(const std::string& name);
+
 // What happened during the run, for the report.
 struct RunStats {
   std::uint64_t grains_generated = 0;
@@ -59,7 +67,7 @@ struct RunStats {
   std::uint64_t contact_exact_pairs = 0;  // of those, the ones that needed exact closest points
   std::uint64_t sweep_exact_pairs = 0;    // rotation pairs the batched filter passed to the exact kernel
   std::uint64_t sweep_second_tries = 0;   // sweeps whose first try found no contact (swept again in full)
-  std::string stop_reason;             // "full", "max_grains" or "interrupted"
+  StopReason stop_reason = StopReason::none;
   double elapsed_s = 0.0;
   int threads = 1;
   std::uint32_t above_in_a_row = 0;    // grains settled entirely above the layer's top, last in a row

@@ -125,6 +125,20 @@ inline int kind_refinement(const Scene& scene, const GrainKind& kind) {
   return kind.refinement >= 0 ? kind.refinement : scene.refinement;
 }
 
+// What a layer's grains do on their way down (paper section 11) and what stops them: the one value
+// the pathway reads. Translation is always on; rotation and sliding are opt-in. The layer gives
+// rotation, sliding and the friction angle; the scene's [run] gives the step cap and [boundaries]
+// the floor and sides.
+struct Processes {
+  bool rotation = false, sliding = false;
+  double friction_angle_deg = 30.0;
+  std::uint32_t max_steps = 2000;  // per grain: translations + rotations before a forced stop
+  FloorMode floor = FloorMode::support;
+  SidesMode sides = SidesMode::stop;
+  bool operator==(const Processes&) const = default;
+};
+Processes processes_of(const Scene& scene, const Layer& layer);
+
 // The scene's layers; for a Scene built in code without any, the one layer that holds every kind,
 // fills the box and has the [run] processes (what parse_scene makes of a scene without layers).
 std::vector<Layer> layers_of(const Scene& scene);
