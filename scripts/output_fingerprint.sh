@@ -74,8 +74,11 @@ done
 "$bin" mesh periodic/pack.s3d -o mesh_window --window 0.5,1.5,0.3,1.3,0.5,1.5 > /dev/null
 
 "$bin" diagenesis periodic/pack.s3d -o diag --voxel 0.03 --porosity 0.25 > /dev/null
-"$bin" properties diag/diagenesis.mhd -o props_image --quiet --fields --window 20,60,20,60,20,60 --compute permeability,formation_factor,thermal,elastic > /dev/null
-"$bin" properties periodic/pack.s3d -o props_pack --voxel 0.04 --quiet --axes x,y > /dev/null
+# Binaries before the petrophysics issues (0be97b4 and earlier) have no `properties`.
+if "$bin" --help | grep -q "^  properties"; then
+  "$bin" properties diag/diagenesis.mhd -o props_image --quiet --fields --window 20,60,20,60,20,60 --compute permeability,formation_factor,thermal,elastic > /dev/null
+  "$bin" properties periodic/pack.s3d -o props_pack --voxel 0.04 --quiet --axes x,y > /dev/null
+fi
 
 # Hash every file, JSON without its timing and memory lines.
 find . -type f ! -name '*.toml' | LC_ALL=C sort | while read -r f; do

@@ -97,18 +97,9 @@ std::string tetgen_message(int code) {
 // tetrahedralize() (TetGen 1.5.0, main_cxx) that a PLC run with our switches takes are run here,
 // on a mesh whose pointers are cleared when such an error arrives.
 void forget_freed_memory(tetgenmesh& m) {
-  m.bgm = nullptr;
-  m.points = nullptr;
-  m.tetrahedrons = nullptr;
-  m.subfaces = nullptr;
-  m.tet2segpool = nullptr;
-  m.flippool = nullptr;
-  m.cavetetlist = nullptr;
-  m.caveshlist = nullptr;
-  m.subsegstack = nullptr;
-  m.idx2facetlist = nullptr;
-  m.segmentendpointslist = nullptr;
-  m.highordertable = nullptr;
+  const auto forget = [](auto*&... pointers) { ((pointers = nullptr), ...); };
+  forget(m.bgm, m.points, m.tetrahedrons, m.subfaces, m.tet2segpool, m.flippool, m.cavetetlist, m.caveshlist,
+         m.subsegstack, m.idx2facetlist, m.segmentendpointslist, m.highordertable);
 }
 
 void run_tetgen(tetgenbehavior& b, tetgenio& in, tetgenio& out) {
