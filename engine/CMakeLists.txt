@@ -51,7 +51,7 @@ settle3d_library(analysis
   DEPENDS settle3d_pack settle3d_core
   PRIVATE_DEPENDS TBB::tbb Eigen3::Eigen Qhull::qhull_r)
 settle3d_library(io
-  SOURCES io/export_csv.cpp io/export_obj.cpp io/export_poly.cpp io/export_stl.cpp io/export_voxels.cpp
+  SOURCES io/export_csv.cpp io/export_obj.cpp io/export_ply.cpp io/export_poly.cpp io/export_stl.cpp io/export_voxels.cpp
           io/export_vtp.cpp io/export_vrml.cpp io/png_writer.cpp io/viewer_text.cpp io/profile_plot.cpp io/render.cpp io/report.cpp
           io/section_png.cpp
   DEPENDS settle3d_analysis settle3d_pack settle3d_core

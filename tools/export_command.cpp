@@ -67,6 +67,7 @@ int export_command(const ExportArgs& args) {
   else if (f == "stl") s3d::write_stl(pack, out);
   else if (f == "stla") s3d::write_stl_ascii(pack, out);
   else if (f == "vtp") s3d::write_vtp(pack, out);
+  else if (f == "ply") s3d::write_ply(pack, out);
   else if (f == "csv") {
     const s3d::PackAnalysis analysis = s3d::analyze(pack);
     s3d::write_grain_csv(pack, s3d::find_contacts(pack), analysis,
@@ -99,7 +100,7 @@ int export_command(const ExportArgs& args) {
                 o.voxel_mm, 100.0 * r.porosity, o.pore_value, s3d::header_unit_name(o.header_unit),
                 base.string().c_str());
   } else {
-    throw s3d::InputError("export: unknown format \"" + f + "\" (obj, wrl, poly, stl, stla, vtp, raw, csv)");
+    throw s3d::InputError("export: unknown format \"" + f + "\" (obj, wrl, poly, stl, stla, vtp, ply, raw, csv)");
   }
   return 0;
 }
@@ -112,7 +113,7 @@ Command add_export_command(CLI::App& app) {
   exp->add_option("pack", args->pack, "pack file (pack.s3d)")->required();
   exp->add_option("--format", args->format,
                   "obj, wrl, poly (TetGen PLC, meshed by TetGen first to make sure), stl (binary), stla (ASCII), vtp, "
-                  "raw (voxels), csv")
+                  "ply (binary, float32 points), raw (voxels), csv")
       ->required();
   exp->add_option("-o,--out", args->out, "output file (raw: base name, .raw and .mhd are written)")->required();
   exp->add_option("--voxel", args->voxel, "voxel size in mm (raw)");

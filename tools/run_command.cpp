@@ -43,11 +43,12 @@ struct RunArgs {
 };
 
 // The viewer files `run` writes beside pack.s3d and report.json (always written): `--outputs`
-// names them, or "auto": the paper's ASCII OBJ and VRML up to kAutoViewerGrains grains, none
-// above (10^5 grains made 0.9 GB of them; `settle3d export` writes any of them later).
-constexpr std::size_t kAutoViewerGrains = 20000;
+// names them, or "auto": the binary PLY (~1.8 KB per grain at refinement 1: ParaView, MeshLab,
+// Blender), and the paper's ASCII OBJ and VRML as well up to kAutoViewerGrains grains (~8.5 KB
+// per grain together; 10^5 grains made 0.9 GB of them). `settle3d export` writes any of them later.
+constexpr std::size_t kAutoViewerGrains = 2000;
 struct ViewerFiles {
-  bool automatic = false, obj = false, wrl = false, vtp = false;
+  bool automatic = false, obj = false, wrl = false, vtp = false, ply = false;
 };
 
 ViewerFiles parse_outputs(const std::string& list) {
@@ -61,8 +62,9 @@ ViewerFiles parse_outputs(const std::string& list) {
     if (item == "obj") v.obj = true;
     else if (item == "wrl") v.wrl = true;
     else if (item == "vtp") v.vtp = true;
+    else if (item == "ply") v.ply = true;
     else
-      throw s3d::InputError("--outputs: '" + item + "' is not a viewer file (give obj, wrl, vtp as a list, none, or auto; "
+      throw s3d::InputError("--outputs: '" + item + "' is not a viewer file (give obj, wrl, vtp, ply as a list, none, or auto; "
                             "pack.s3d and report.json are always written)");
   }
   return v;
@@ -102,7 +104,7 @@ void refuse_earlier_outputs(const OutputFolder& folder, const fs::path& out) {
       for (const fs::path& f : earlier)
         others += !(f.parent_path() == folder.dir() &&
                     (f.filename() == "pack.s3d" || f.filename() == "pack.obj" || f.filename() == "pack.wrl" ||
-                     f.filename() == "report.json"));
+                     f.filename() == "pack.vtp" || f.filename() == "pack.ply" || f.filename() == "report.json"));
       if (others > 0) what += " and " + count_files(others) + " settle3d made from it";
       if (earlier_pack.stats.stop_reason == StopReason::interrupted)
         advice = "continue it with `settle3d run SCENE --resume " + out.string() + "`, " + advice;
@@ -185,6 +187,7 @@ std::future<bool> write_viewer_files_async(const Pack& pack, const ViewerFiles& 
         if (viewer.wrl && !skip.load()) write_vrml(pack, out / "pack.wrl");
       }
       if (viewer.vtp && !skip.load()) write_vtp(pack, out / "pack.vtp");
+      if (viewer.ply && !skip.load()) write_ply(pack, out / "pack.ply");
       return !skip.load();
     } catch (const Cancelled&) {
       return false;
@@ -196,16 +199,14 @@ void print_run_summary(const Pack& pack, const PackAnalysis& analysis, const Vie
                        const fs::path& out, std::size_t removed) {
   std::cout << summary(pack, analysis);
   std::string also;
-  for (const auto& [on, name] : {std::pair{viewer.obj, "pack.obj"}, {viewer.wrl, "pack.wrl"}, {viewer.vtp, "pack.vtp"}})
+  for (const auto& [on, name] : {std::pair{viewer.obj, "pack.obj"}, {viewer.wrl, "pack.wrl"}, {viewer.vtp, "pack.vtp"},
+                                 {viewer.ply, "pack.ply"}})
     if (on) also += std::string(also.empty() ? "" : ", ") + name;
   std::cout << "pack:   " << (out / "pack.s3d").string();
   if (!viewer_files)
-    std::cout << " (viewer files skipped: settle3d export --format obj / wrl / vtp writes them)\n";
+    std::cout << " (viewer files skipped: settle3d export --format obj / wrl / vtp / ply writes them)\n";
   else if (!also.empty())
     std::cout << " (also " << also << "; a TetGen PLC: settle3d export --format poly)\n";
-  else if (viewer.automatic)
-    std::cout << " (no viewer files for " << pack.grains.size() << " grains, more than " << kAutoViewerGrains
-              << ": --outputs obj,wrl,vtp or settle3d export writes them)\n";
   else
     std::cout << " (no viewer files: --outputs none)\n";
   std::cout << "report: " << (out / "report.json").string() << "\n";
@@ -236,7 +237,10 @@ int run(const RunArgs& args) {
   // The resumable pack first: whatever comes after it (a second Ctrl-C, a full disk) cannot cost
   // the settled grains. Then the report and the viewer files.
   write_pack_file(pack, out / "pack.s3d");
-  if (viewer.automatic) viewer.obj = viewer.wrl = pack.grains.size() <= kAutoViewerGrains;
+  if (viewer.automatic) {
+    viewer.ply = true;
+    viewer.obj = viewer.wrl = pack.grains.size() <= kAutoViewerGrains;
+  }
   std::future<bool> viewers = write_viewer_files_async(pack, viewer, out);
   const PackAnalysis analysis = analyze(pack);
   write_report(pack, analysis, out / "report.json");
@@ -270,7 +274,7 @@ Command add_run_command(CLI::App& app) {
   run->add_flag("--quiet", args->quiet, "no progress line and no summary");
   run->add_option("--outputs", args->outputs,
                   "viewer files beside pack.s3d and report.json: a list of obj, wrl, vtp (binary VTK, for ParaView), "
-                  "none, or auto (obj,wrl up to 20000 grains, none above)")
+                  "ply (binary PLY: ParaView, MeshLab, Blender), none, or auto (ply, and obj,wrl up to 2000 grains)")
       ->capture_default_str();
   run->add_flag("--overwrite", args->overwrite,
                 "replace an earlier run's pack in the output folder, and remove what settle3d made from it "

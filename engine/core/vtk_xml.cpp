@@ -7,12 +7,6 @@
 
 namespace s3d {
 
-void append_le(std::string& out, std::uint64_t bits, int bytes) {
-  for (int k = 0; k < bytes; ++k) out += static_cast<char>((bits >> (8 * k)) & 0xFF);
-}
-
-void append_value(std::string& out, double v) { append_le(out, std::bit_cast<std::uint64_t>(v), 8); }
-
 std::string vtk_counts(std::initializer_list<std::pair<const char*, std::uint64_t>> counts) {
   std::string out;
   for (const auto& [name, count] : counts) {

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "little_endian.h"  // for the arrays' `write` functions
+
 namespace s3d {
 
 // One DataArray: `values` numbers (tuples x components) of `value_bytes` each, appended by
@@ -55,10 +57,5 @@ std::string vtk_xml_appended(const VtkDataset& dataset);
 // ` NumberOfPoints="8" NumberOfCells="5"`.
 std::string vtk_counts(std::initializer_list<std::pair<const char*, std::uint64_t>> counts);
 
-// Little-endian appenders for the arrays' `write` functions.
-void append_le(std::string& out, std::uint64_t bits, int bytes);
-inline void append_value(std::string& out, std::int32_t v) { append_le(out, static_cast<std::uint32_t>(v), 4); }
-inline void append_value(std::string& out, std::int64_t v) { append_le(out, static_cast<std::uint64_t>(v), 8); }
-void append_value(std::string& out, double v);
 
 }  // namespace s3d

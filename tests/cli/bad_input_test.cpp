@@ -345,11 +345,12 @@ TEST(RunOutputs, TheViewerFilesNamedAndNoOthers) {
   const auto exists = [&](const char* name) { return std::filesystem::exists(dir / "out" / name); };
   CommandResult r = run("");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_TRUE(exists("pack.obj") && exists("pack.wrl") && !exists("pack.vtp"));  // auto, 30 grains
+  EXPECT_TRUE(exists("pack.obj") && exists("pack.wrl") && exists("pack.ply") && !exists("pack.vtp"));  // auto, 30 grains
+  EXPECT_EQ(read_text(dir / "out" / "pack.ply").rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
   r = run("--outputs vtp");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(exists("pack.s3d") && exists("report.json") && exists("pack.vtp"));
-  EXPECT_FALSE(exists("pack.obj") || exists("pack.wrl"));
+  EXPECT_FALSE(exists("pack.obj") || exists("pack.wrl") || exists("pack.ply"));
   EXPECT_NE(r.out.find("(also pack.vtp;"), std::string::npos) << r.out;
   EXPECT_EQ(read_text(dir / "out" / "pack.vtp").rfind("<?xml", 0), 0u);
   r = run("--outputs obj,wrl,vtp");
@@ -358,11 +359,11 @@ TEST(RunOutputs, TheViewerFilesNamedAndNoOthers) {
   r = run("--outputs none");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(exists("pack.s3d") && exists("report.json"));
-  EXPECT_FALSE(exists("pack.obj") || exists("pack.wrl") || exists("pack.vtp"));
+  EXPECT_FALSE(exists("pack.obj") || exists("pack.wrl") || exists("pack.vtp") || exists("pack.ply"));
   std::filesystem::remove_all(dir / "out");
-  r = run("--outputs obj,ply");
+  r = run("--outputs obj,glb");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--outputs: 'ply' is not a viewer file"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--outputs: 'glb' is not a viewer file"), std::string::npos) << r.err;
   EXPECT_FALSE(exists("pack.s3d"));
 }
 

@@ -32,8 +32,8 @@ std::string report_figures(const std::string& json) {
   return out;
 }
 
-// Runs the scene with each set of options and expects the same pack.obj, pack.wrl and report
-// figures from all of them.
+// Runs the scene with each set of options and expects the same pack.obj, pack.wrl, pack.ply and
+// report figures from all of them.
 void expect_same_pack(const std::string& scene_name, const std::string& extra,
                       const std::vector<std::string>& variants, const std::string& scene_text = "") {
   ScratchDir dir("determinism_" + scene_name);
@@ -42,22 +42,23 @@ void expect_same_pack(const std::string& scene_name, const std::string& extra,
     scene = (dir / scene_name).string();
     write_text(scene, scene_text);
   }
-  std::vector<std::array<std::string, 3>> files;
+  std::vector<std::array<std::string, 4>> files;
   for (std::size_t v = 0; v < variants.size(); ++v) {
     std::string name = "variant_";  // (not "v" + to_string: GCC 12 warns about it falsely)
     name += std::to_string(v);
     const auto out = dir / name;
     const CommandResult r =
-        run_settle3d("run '" + scene + "' -o '" + out.string() + "' --quiet " + variants[v] + " " + extra, dir.path());
+        run_settle3d("run '" + scene + "' -o '" + out.string() + "' --quiet --outputs obj,wrl,ply " + variants[v] + " " + extra, dir.path());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     files.push_back({read_text(out / "pack.obj"), report_figures(read_text(out / "report.json")),
-                     read_text(out / "pack.wrl")});
+                     read_text(out / "pack.wrl"), read_text(out / "pack.ply")});
   }
   ASSERT_GT(files[0][0].size(), 1000u);
   for (std::size_t v = 1; v < variants.size(); ++v) {
     EXPECT_TRUE(files[0][0] == files[v][0]) << "pack.obj differs between '" << variants[0] << "' and '" << variants[v] << "'";
     EXPECT_EQ(files[0][1], files[v][1]) << variants[v];
     EXPECT_TRUE(files[0][2] == files[v][2]) << "pack.wrl differs between '" << variants[0] << "' and '" << variants[v] << "'";
+    EXPECT_TRUE(files[0][3] == files[v][3]) << "pack.ply differs between '" << variants[0] << "' and '" << variants[v] << "'";
   }
 }
 

@@ -147,6 +147,25 @@ def consumer_vtk(args):
                       [float(g["max_diameter_mm"]) for g in grains], rtol=1e-15),
           "vtp: max_diameter_mm = grains.csv max_diameter_mm")
 
+    # .ply (binary, float32 points) through vtkPLYReader: each grain's points (by grain_id) close
+    # surfaces of its volume to float precision, colours by type.
+    export(args, pack, "ply", "pack.ply")
+    r = vtk.vtkPLYReader()
+    r.SetFileName(os.path.join(args.work, "pack.ply"))
+    r.Update()
+    ply = r.GetOutput()
+    check(ply.GetNumberOfCells() == cells and ply.GetNumberOfPoints() == poly.GetNumberOfPoints(),
+          f"ply (vtkPLYReader): {ply.GetNumberOfCells()} triangles and {ply.GetNumberOfPoints()} points, as the vtp")
+    pp = vtk_to_numpy(ply.GetPoints().GetData()).astype(float)
+    pconn = vtk_to_numpy(ply.GetPolys().GetConnectivityArray()).reshape(-1, 3)
+    pd = ply.GetPointData()
+    pnames = sorted(pd.GetArrayName(i) for i in range(pd.GetNumberOfArrays()))
+    check("RGB" in pnames, f"ply: point arrays {pnames} hold the colours (RGB)")
+    check(np.array_equal(pconn, conn), "ply: the same triangles as the vtp")
+    check(np.allclose(pp, points, rtol=0, atol=2e-7 * np.abs(points).max()), "ply: points = vtp points to float32")
+    pv = signed_volumes(pp, pconn, gid, n)
+    check(np.allclose(pv, volume, rtol=1e-5), "ply: each grain's enclosed volume = grains.csv volume_mm3 (1e-5, float32)")
+
     # .vtp of grains with different meshes: each grain's cells (by grain_id) enclose its volume.
     mpack, mgrains, mfaces = mixed_fixture(args)
     export(args, mpack, "vtp", "mixed.vtp")
@@ -291,6 +310,16 @@ def consumer_meshio(args):
     n = len(grains)
     volume = np.array([float(g["volume_mm3"]) for g in grains])
     d, mj = mesh(args, pack)
+
+    # .ply: meshio reads the binary PLY, its per-vertex grain_id and colours.
+    export(args, pack, "ply", "pack.ply")
+    ply = meshio.read(os.path.join(args.work, "pack.ply"))
+    tri = ply.cells_dict["triangle"]
+    gid = np.asarray(ply.point_data["grain_id"]).astype(int)
+    check(len(tri) % n == 0 and gid.max() == n - 1, f"meshio ply: {len(tri)} triangles, grain ids 0..{gid.max()}")
+    check(all(k in ply.point_data for k in ("red", "green", "blue")), f"meshio ply: colours {sorted(ply.point_data)}")
+    pv = signed_volumes(ply.points.astype(float), tri, gid[tri[:, 0]], n)
+    check(np.allclose(pv, volume, rtol=1e-5), "meshio ply: each grain's enclosed volume = grains.csv (1e-5)")
 
     vtu = meshio.read(os.path.join(d, "pack.vtu"))
     tets = vtu.cells_dict["tetra"]

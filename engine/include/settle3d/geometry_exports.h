@@ -42,6 +42,11 @@ void write_stl_ascii(const Pack& pack, const std::filesystem::path& path);
 // size) and max_diameter_mm (largest vertex-to-vertex distance), of the grain the cell belongs to.
 void write_vtp(const Pack& pack, const std::filesystem::path& path);
 
+// Binary PLY: float32 points with their grain's id and type colour, triangles as index lists;
+// ~1.8 KB per grain at refinement 1, for ParaView, MeshLab and Blender. InputError beyond 2^31
+// points (PLY's 32-bit indices).
+void write_ply(const Pack& pack, const std::filesystem::path& path);
+
 // Display colour of a grain type (r, g, b in 0..1), shared by VRML, VTK and pictures.
 std::array<double, 3> type_colour(const std::string& type);
 
