@@ -143,9 +143,11 @@ void split_message(const std::string& message, std::string& file, std::string& k
   if (first == std::string::npos) return;
   file = message.substr(0, first);
   // "pack.s3d:12" or "scene.toml:3:7" (TOML's line and column): the file alone.
-  while (file.size() > 1 && file.find_last_not_of("0123456789") + 1 < file.size() &&
-         file[file.find_last_not_of("0123456789")] == ':')
-    file.erase(file.find_last_not_of("0123456789"));
+  for (;;) {
+    const std::size_t last = file.find_last_not_of("0123456789");
+    if (last == std::string::npos || last + 1 == file.size() || file[last] != ':') break;
+    file.erase(last);
+  }
   const auto second = message.find(": ", first + 2);
   if (second != std::string::npos) {
     key = message.substr(first + 2, second - first - 2);

@@ -138,7 +138,7 @@ def test_scene_file_error_names_file_line_and_key(tmp_path):
     assert r.returncode == 2 and str(e.value) in r.stderr
 
 
-def test_file_errors(tmp_path):
+def test_file_errors(tmp_path, monkeypatch):
     with pytest.raises(settle3d.SceneError, match="no such file"):
         settle3d.Scene.load(tmp_path / "missing.toml")
     bad = tmp_path / "bad.s3d"
@@ -146,6 +146,19 @@ def test_file_errors(tmp_path):
     with pytest.raises(settle3d.SceneError) as e:
         settle3d.Pack.load(bad)
     assert str(bad) in str(e.value)
+    assert e.value.file == str(bad) and e.value.line is None, (e.value.file, e.value.line)
+    # An error without a location: its parts are split out of the message, also for a file whose
+    # name is all digits (the split once read before the string's start there).
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(settle3d.SceneError) as e:
+        settle3d.Pack.load("12345")
+    assert e.value.file == "12345" and "no such file" in e.value.message, (e.value.file, e.value.message)
+    # A scene file's error carries its parts from the engine: file, line, key.
+    broken = tmp_path / "broken.toml"
+    broken.write_text(open(scene_path("default.toml")).read().replace("refinement = 1", "refinement = 9"))
+    with pytest.raises(settle3d.SceneError) as e:
+        settle3d.Scene.load(broken)
+    assert e.value.file == str(broken) and e.value.line is not None and e.value.key == "run.refinement", str(e.value)
     with pytest.raises(ValueError, match="kernels"):
         settle3d.run(settle3d.Scene.load(scene_path("default.toml")), kernels="fast")
     with pytest.raises(ValueError, match="threads"):
