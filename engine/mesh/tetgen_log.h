@@ -1,7 +1,7 @@
 // What TetGen printed, cut down to what explains a failure: its last lines that say something
 // (not blank, not a banner of '*', '=', '-' or '!'), at most `count`, joined by " / ". TetGen 1.5
 // ends a failed run with lines like "Assertion failed: ...", "BUG Report! ..." and its advice;
-// pack_mesher.cpp captures TetGen's output in the child process and adds these lines to the
+// tetgen_run.cpp captures TetGen's output in the child process and adds these lines to the
 // attempt's message, so none of it reaches the terminal (docs/cli.md, "mesh").
 #pragma once
 
