@@ -35,7 +35,7 @@ struct ExportArgs {
   std::string pack, format, out;
   double voxel = 0.0;
   std::optional<int> pore_value;  // unset: the preset's, else 0
-  std::string units, consumer, labels;
+  std::string units, consumer, labels, window;
   bool raw_poly = false;
 };
 
@@ -46,8 +46,8 @@ int export_command(const ExportArgs& args) {
   const std::string& f = args.format;
   if (f != "poly" && args.raw_poly) throw s3d::InputError("export: --raw applies to --format poly only");
   if (f != "raw" && (args.voxel != 0.0 || !args.labels.empty() || args.pore_value || !args.units.empty() ||
-                     !args.consumer.empty()))
-    throw s3d::InputError("export: --voxel, --pore-value, --units, --for and --labels apply to --format raw only");
+                     !args.consumer.empty() || !args.window.empty()))
+    throw s3d::InputError("export: --voxel, --pore-value, --units, --for, --labels and --window apply to --format raw only");
   if (f == "obj") s3d::write_obj(pack, out);
   else if (f == "wrl") s3d::write_vrml(pack, out);
   else if (f == "poly" && args.raw_poly) {
@@ -84,6 +84,7 @@ int export_command(const ExportArgs& args) {
     if (args.units == "mm") o.header_unit = s3d::VoxelOptions::HeaderUnit::mm;
     else if (args.units == "um") o.header_unit = s3d::VoxelOptions::HeaderUnit::um;
     else if (args.units == "m") o.header_unit = s3d::VoxelOptions::HeaderUnit::m;
+    if (!args.window.empty()) o.window = parse_six(args.window, "--window");
     if (args.labels == "grain") o.labels = s3d::VoxelOptions::Labels::grain;
     else if (args.labels == "type") o.labels = s3d::VoxelOptions::Labels::type;
     s3d::check_voxel_for_pack(pack, o.voxel_mm, "--voxel");
@@ -134,6 +135,9 @@ Command add_export_command(CLI::App& app) {
   exp->add_option("--labels", args->labels,
                   "also BASE_labels.raw/.mhd: grain (uint32, grain id + 1) or type (uint8, kind index + 1); 0 is pore")
       ->check(CLI::IsMember({"grain", "type"}));
+  exp->add_option("--window", args->window,
+                  "raw: only x0,x1,y0,y1,z0,z1 (mm, as mesh --window): whole voxels from x0, y0, z0; only the grains "
+                  "reaching into it are voxelised");
 
   return {exp, [args] { return export_command(*args); }};
 }

@@ -175,9 +175,19 @@ Grid make_grid(const Scene& scene, const VoxelOptions& options) {
   Grid g;
   g.voxel = v;
   double total = 1.0;
-  std::array<double, 3> n{};
+  std::array<double, 3> n{}, origin{};
   for (int a = 0; a < 3; ++a) {
-    const double size = scene.box_size[a];
+    double size = scene.box_size[a];
+    origin[a] = scene.box_origin[a];
+    if (options.window) {
+      const double lo = (*options.window)[2 * a], hi = (*options.window)[2 * a + 1];
+      if (!(lo < hi) || lo < scene.box_origin[a] || hi > scene.box_origin[a] + scene.box_size[a])
+        throw InputError(std::string("--window: the ") + axis[a] + " range " + number(lo) + ".." + number(hi) +
+                         " mm is not an increasing range inside the box (" + number(scene.box_origin[a]) + ".." +
+                         number(scene.box_origin[a] + scene.box_size[a]) + " mm)");
+      origin[a] = lo;
+      size = hi - lo;
+    }
     if (!std::isfinite(size) || !(size > 0.0))
       throw InputError(std::string("voxel image: box size along ") + axis[a] + " must be positive, got " +
                        number(size));
@@ -198,7 +208,7 @@ Grid make_grid(const Scene& scene, const VoxelOptions& options) {
     g.dims[a] = static_cast<std::uint64_t>(n[a]);
     g.centre[a].resize(g.dims[a]);
     for (std::uint64_t i = 0; i < g.dims[a]; ++i)
-      g.centre[a][i] = scene.box_origin[a] + (static_cast<double>(i) + 0.5) * v;
+      g.centre[a][i] = origin[a] + (static_cast<double>(i) + 0.5) * v;
   }
   if (g.count() > options.max_voxels)  // the double product may have rounded down onto the limit
     throw InputError("voxel size " + number(v) + " mm gives " + std::to_string(g.count()) +

@@ -221,6 +221,37 @@ TEST_F(PackCommands, VoxelExportHasAMatchingHeaderAndPoreValue) {
   EXPECT_LT(pores, image[0].size());
 }
 
+// export --format raw --window: the image of a part of the box is the full image's block there
+// (the window's lower corner on the full grid), labels too, and its header places it.
+TEST_F(PackCommands, VoxelWindowIsTheFullImagesBlock) {
+  ASSERT_EQ(settle3d("export out/pack.s3d --format raw --voxel 0.05 --labels grain -o win_full").exit_code, 0);
+  const CommandResult r =
+      settle3d("export out/pack.s3d --format raw --voxel 0.05 --labels grain --window 0.5,1.5,0.25,1.25,0.75,1.75 -o win");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string mhd = read_text(dir() / "win.mhd");
+  EXPECT_NE(mhd.find("DimSize = 20 20 20"), std::string::npos) << mhd;
+  EXPECT_NE(mhd.find("Offset = 0.525 0.275 0.775"), std::string::npos) << mhd;
+  const std::string full = read_text(dir() / "win_full.raw"), part = read_text(dir() / "win.raw");
+  const std::string full_labels = read_text(dir() / "win_full_labels.raw"), part_labels = read_text(dir() / "win_labels.raw");
+  ASSERT_EQ(full.size(), 40u * 40u * 40u);
+  ASSERT_EQ(part.size(), 20u * 20u * 20u);
+  ASSERT_EQ(part_labels.size(), 4u * part.size());
+  std::size_t mismatched = 0, grains = 0;
+  for (std::size_t k = 0; k < 20; ++k)
+    for (std::size_t j = 0; j < 20; ++j)
+      for (std::size_t i = 0; i < 20; ++i) {
+        const std::size_t p = i + 20 * (j + 20 * k), f = (i + 10) + 40 * ((j + 5) + 40 * (k + 15));
+        mismatched += part[p] != full[f] || part_labels.compare(4 * p, 4, full_labels, 4 * f, 4) != 0;
+        grains += part[p] == 1;
+      }
+  EXPECT_EQ(mismatched, 0u);
+  EXPECT_GT(grains, 0u);
+  EXPECT_LT(grains, part.size());
+  // Outside the box, or decreasing: refused.
+  EXPECT_EQ(settle3d("export out/pack.s3d --format raw --voxel 0.05 --window 0.5,2.5,0,1,0,1 -o bad/w").exit_code, 2);
+  EXPECT_EQ(settle3d("export out/pack.s3d --format obj --window 0.5,1.5,0,1,0,1 -o bad/w.obj").exit_code, 2);
+}
+
 TEST_F(PackCommands, VoxelPresetsAndExplicitOptions) {
   // --for sets pore value and header unit; an explicit --pore-value or --units overrides it.
   struct Case {

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,10 @@ struct VoxelOptions {
   HeaderUnit header_unit = HeaderUnit::mm;  // unit of ElementSpacing and Offset in the .mhd
   enum class Labels { none, grain, type } labels = Labels::none;  // optional label image
   std::uint64_t max_voxels = 2'000'000'000ULL;  // refuse (InputError) beyond this
+  // Only this part of the box, x0, x1, y0, y1, z0, z1 in mm (the box's coordinates, as `mesh
+  // --window`): whole voxels from x0, y0, z0, so the image is the full image's block when those
+  // lie on its grid; only the grains reaching into it are voxelised.
+  std::optional<std::array<double, 6>> window;
 };
 const char* header_unit_name(VoxelOptions::HeaderUnit unit);  // "mm", "um", "m"
 
