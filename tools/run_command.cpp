@@ -43,8 +43,8 @@ struct RunArgs {
 };
 
 // The viewer files `run` writes beside pack.s3d and report.json (always written): `--outputs`
-// names them, or "auto": the binary PLY (~1.8 KB per grain at refinement 1: ParaView, MeshLab,
-// Blender), and the paper's ASCII OBJ and VRML as well up to kAutoViewerGrains grains (~8.5 KB
+// names them, or "auto": the binary PLY (~1.8 KB per grain at refinement 1, for ParaView and
+// other mesh viewers), and the paper's ASCII OBJ and VRML as well up to kAutoViewerGrains grains (~8.5 KB
 // per grain together; 10^5 grains made 0.9 GB of them). `settle3d export` writes any of them later.
 constexpr std::size_t kAutoViewerGrains = 2000;
 struct ViewerFiles {
@@ -274,7 +274,7 @@ Command add_run_command(CLI::App& app) {
   run->add_flag("--quiet", args->quiet, "no progress line and no summary");
   run->add_option("--outputs", args->outputs,
                   "viewer files beside pack.s3d and report.json: a list of obj, wrl, vtp (binary VTK, for ParaView), "
-                  "ply (binary PLY: ParaView, MeshLab, Blender), none, or auto (ply, and obj,wrl up to 2000 grains)")
+                  "ply (binary PLY, for ParaView and other mesh viewers), none, or auto (ply, and obj,wrl up to 2000 grains)")
       ->capture_default_str();
   run->add_flag("--overwrite", args->overwrite,
                 "replace an earlier run's pack in the output folder, and remove what settle3d made from it "

@@ -1,6 +1,5 @@
 #include "vtk_xml.h"
 
-#include <bit>
 #include <stdexcept>
 
 #include "text_format.h"

@@ -34,10 +34,6 @@ constexpr double kDecadeSlackRel = 1e-12;
 // zero-size grains still gives a finite count (a guard, not a tolerance).
 constexpr double kSieveFloorMm = 1e-9;
 
-// Relative slack on the voxel count size / voxel_mm, the voxel export's (export_voxels.cpp): a side
-// that is a whole number of voxels up to rounding gets no extra sliver layer.
-constexpr double kVoxelCountSlackRel = 1e-12;
-
 std::string text(double v) {
   std::ostringstream s;
   s << v;
@@ -322,8 +318,7 @@ DiagenesisPlan plan_diagenesis(const Pack& pack, const DiagenesisOptions& o) {
   double count = 1.0;
   for (int a = 0; a < 3; ++a) {
     const double size = pack.scene.box_size[a] * (a == 1 ? 1.0 - o.compaction : 1.0);
-    const double q = size / plan.voxel_mm;
-    const double n = std::max(1.0, std::ceil(q - q * kVoxelCountSlackRel));  // as the voxel export's grid
+    const double n = voxels_along(size, plan.voxel_mm);  // the voxel export's grid
     count *= n;
     plan.dims[a] = n < 4e9 ? static_cast<std::uint64_t>(n) : 0;
   }

@@ -1,5 +1,6 @@
 // Binary PLY (Stanford polygon format, binary_little_endian 1.0): the compact viewer file of a
-// pack, opened by ParaView, MeshLab and Blender (and VTK's vtkPLYReader, meshio). Points as
+// pack in the standard format mesh viewers read (tested with VTK's vtkPLYReader, which ParaView
+// uses, and meshio; MeshLab and Blender read PLY too, not tested here). Points as
 // float32 (to 1e-7 of their size: a viewer's precision; pack.s3d stays the exact pack), each
 // with its grain's id and its type's colour, so a viewer can colour by type and pick or
 // threshold grains; faces as index lists, counter-clockwise seen from outside. At refinement 1

@@ -70,10 +70,6 @@
 namespace s3d {
 namespace {
 
-// Relative slack on the voxel count size / voxel_mm (see Grid above): a side that is a whole number
-// of voxels up to rounding gets no extra sliver layer.
-constexpr double kVoxelCountSlackRel = 1e-12;
-
 // A voxel size up to this much (relative) above the pack's smallest grain or shortest box side is
 // still accepted (check_voxel_for_pack): one given equal to it passes whatever its rounding.
 constexpr double kVoxelSizeSlackRel = 1e-12;
@@ -165,6 +161,17 @@ std::string number(double v) {
   return s;
 }
 
+}  // namespace
+
+double voxels_along(double size, double voxel_mm) {
+  // Relative slack on size / voxel_mm: a whole number of voxels up to rounding adds no layer.
+  constexpr double kVoxelCountSlackRel = 1e-12;
+  const double q = size / voxel_mm;
+  return std::max(1.0, std::ceil(q - q * kVoxelCountSlackRel));
+}
+
+namespace {
+
 Grid make_grid(const Scene& scene, const VoxelOptions& options) {
   const double v = options.voxel_mm;
   if (!std::isfinite(v) || !(v > 0.0))
@@ -191,8 +198,7 @@ Grid make_grid(const Scene& scene, const VoxelOptions& options) {
     if (!std::isfinite(size) || !(size > 0.0))
       throw InputError(std::string("voxel image: box size along ") + axis[a] + " must be positive, got " +
                        number(size));
-    const double q = size / v;
-    n[a] = std::max(1.0, std::ceil(q - q * kVoxelCountSlackRel));
+    n[a] = voxels_along(size, v);
     total *= n[a];
   }
   // Compared in double first: an absurd voxel size would overflow the integer product.

@@ -13,7 +13,8 @@ MeshPlc make_mesh_plc(const Pack& pack, const CleanSurfaces& clean, const std::a
   double largest = 0.0;
   for (const PackGrain& g : pack.grains) largest = std::max(largest, g.sieve_diameter);
   const double margin = 0.25 * largest;
-  Vec3 lo = nodes.expanded(margin).lo, hi = nodes.expanded(margin).hi;
+  const Aabb around = nodes.expanded(margin);
+  Vec3 lo = around.lo, hi = around.hi;
   if (window) {  // the meshed box must hold the whole window, also where no grain reaches
     const auto& w = *window;
     lo = {std::min(lo.x, w[0] - margin), std::min(lo.y, w[2] - margin), std::min(lo.z, w[4] - margin)};

@@ -850,15 +850,43 @@ std::vector<std::array<double, 18>> load_per_stencil(const Level& top) {
   return load;
 }
 
-// Mean stress of each case of the batch: the sum over the elements of C (E + B_centre u~) / V,
+// The eight nodes of element (voxel) v, local order x fastest, wrapped on the node grid.
+std::array<std::size_t, 8> element_nodes(const Level& top, std::size_t v) {
+  const Coord e{static_cast<std::int64_t>(v % top.cells[0]), static_cast<std::int64_t>((v / top.cells[0]) % top.cells[1]),
+                static_cast<std::int64_t>(v / (top.cells[0] * top.cells[1]))};
+  std::array<std::size_t, 8> node{};
+  for (int l = 0; l < 8; ++l) {
+    Coord q{e[0] + (l & 1), e[1] + ((l >> 1) & 1), e[2] + ((l >> 2) & 1)};
+    top.wrap(q, top.nodes);
+    node[l] = top.node_index(q);
+  }
+  return node;
+}
+
+// The stress at an element's centre for lane `lane` of a batch of C cases: C (E + B_centre u~),
+// E the case's unit strain, u~ the lane's fluctuation at the element's nodes.
+template <int C>
+std::array<double, 6> centre_stress(const std::array<double, 36>& cm, const std::array<double, 6 * 24>& bc,
+                                    std::array<double, 6> strain, std::span<const double> u,
+                                    const std::array<std::size_t, 8>& node, int lane) {
+  constexpr int W = 3 * C;
+  for (int l = 0; l < 8; ++l)
+    for (int s6 = 0; s6 < 6; ++s6)
+      for (int comp = 0; comp < 3; ++comp) strain[s6] += bc[s6 * 24 + 3 * l + comp] * u[W * node[l] + C * comp + lane];
+  std::array<double, 6> stress{};
+  for (int k = 0; k < 6; ++k) {
+    double sk = 0.0;
+    for (int s6 = 0; s6 < 6; ++s6) sk += cm[k * 6 + s6] * strain[s6];
+    stress[k] = sk;
+  }
+  return stress;
+}
+
+// Mean stress of each case of the batch: the sum over the elements of their centre stress / V,
 // all six components of every case from one pass (fixed blocks summed in order: reproducible);
 // they are the stiffness columns first .. first + count - 1.
 template <int C>
 void mean_stress(const BatchInputs& in, std::span<const double> u, int first, int count, ElasticResult& result) {
-  constexpr int W = 3 * C;
-  const Level& top = in.top;
-  const auto& element = in.element;
-  const auto& c_of = in.c_of;
   const std::uint64_t voxels = in.voxels;
   const std::array<double, 6 * 24> bc = centre_b();
   constexpr std::size_t kBlock = kVectorBlock;
@@ -867,26 +895,12 @@ void mean_stress(const BatchInputs& in, std::span<const double> u, int first, in
   for_blocks(voxels, [&](std::size_t b, std::size_t end) {
     std::array<double, 6 * C> acc{};
     for (std::size_t v = b; v < end; ++v) {
-      if (!element[v]) continue;
-      const Coord Cc{static_cast<std::int64_t>(v % top.cells[0]), static_cast<std::int64_t>((v / top.cells[0]) % top.cells[1]),
-                     static_cast<std::int64_t>(v / (top.cells[0] * top.cells[1]))};
-      std::array<std::size_t, 8> node{};
-      for (int l = 0; l < 8; ++l) {
-        Coord q{Cc[0] + (l & 1), Cc[1] + ((l >> 1) & 1), Cc[2] + ((l >> 2) & 1)};
-        top.wrap(q, top.nodes);
-        node[l] = top.node_index(q);
-      }
-      const std::array<double, 36>& cm = c_of[element[v]];
+      if (!in.element[v]) continue;
+      const std::array<std::size_t, 8> node = element_nodes(in.top, v);
+      const std::array<double, 36>& cm = in.c_of[in.element[v]];
       for (int lc = 0; lc < count; ++lc) {
-        std::array<double, 6> strain = unit_case(first + lc);
-        for (int l = 0; l < 8; ++l)
-          for (int s6 = 0; s6 < 6; ++s6)
-            for (int comp = 0; comp < 3; ++comp) strain[s6] += bc[s6 * 24 + 3 * l + comp] * u[W * node[l] + C * comp + lc];
-        for (int k = 0; k < 6; ++k) {
-          double sk = 0.0;
-          for (int s6 = 0; s6 < 6; ++s6) sk += cm[k * 6 + s6] * strain[s6];
-          acc[6 * lc + k] += sk;
-        }
+        const std::array<double, 6> stress = centre_stress<C>(cm, bc, unit_case(first + lc), u, node, lc);
+        for (int k = 0; k < 6; ++k) acc[6 * lc + k] += stress[k];
       }
     }
     partial[b / kBlock] = acc;
@@ -902,46 +916,25 @@ void mean_stress(const BatchInputs& in, std::span<const double> u, int first, in
 template <int C>
 void keep_case_fields(const BatchInputs& in, std::span<const double> u, int fc, ElasticResult& result) {
   constexpr int W = 3 * C;
-  const Level& top = in.top;
-  const auto& element = in.element;
-  const auto& c_of = in.c_of;
   const std::uint64_t voxels = in.voxels;
   const std::array<double, 6 * 24> bc = centre_b();
   result.stress.assign(6 * voxels, 0.0f);
   const std::array<double, 6> e = unit_case(in.field_case);
   for_blocks(voxels, [&](std::size_t b, std::size_t end) {
     for (std::size_t v = b; v < end; ++v) {
-      if (!element[v]) continue;
-      const Coord Cc{static_cast<std::int64_t>(v % top.cells[0]), static_cast<std::int64_t>((v / top.cells[0]) % top.cells[1]),
-                     static_cast<std::int64_t>(v / (top.cells[0] * top.cells[1]))};
-      std::array<double, 6> strain = e;
-      for (int l = 0; l < 8; ++l) {
-        Coord q{Cc[0] + (l & 1), Cc[1] + ((l >> 1) & 1), Cc[2] + ((l >> 2) & 1)};
-        top.wrap(q, top.nodes);
-        const std::size_t j = top.node_index(q);
-        for (int s6 = 0; s6 < 6; ++s6)
-          for (int comp = 0; comp < 3; ++comp) strain[s6] += bc[s6 * 24 + 3 * l + comp] * u[W * j + C * comp + fc];
-      }
-      const std::array<double, 36>& cm = c_of[element[v]];
-      for (int k = 0; k < 6; ++k) {
-        double sk = 0.0;
-        for (int s6 = 0; s6 < 6; ++s6) sk += cm[k * 6 + s6] * strain[s6];
-        result.stress[6 * v + k] = static_cast<float>(sk);
-      }
+      if (!in.element[v]) continue;
+      const std::array<double, 6> stress =
+          centre_stress<C>(in.c_of[in.element[v]], bc, e, u, element_nodes(in.top, v), fc);
+      for (int k = 0; k < 6; ++k) result.stress[6 * v + k] = static_cast<float>(stress[k]);
     }
   });
   result.displacement.assign(3 * voxels, 0.0f);
   for_blocks(voxels, [&](std::size_t b, std::size_t end) {
     for (std::size_t v = b; v < end; ++v) {
-      const Coord Cc{static_cast<std::int64_t>(v % top.cells[0]), static_cast<std::int64_t>((v / top.cells[0]) % top.cells[1]),
-                     static_cast<std::int64_t>(v / (top.cells[0] * top.cells[1]))};
-      for (int l = 0; l < 8; ++l) {
-        Coord q{Cc[0] + (l & 1), Cc[1] + ((l >> 1) & 1), Cc[2] + ((l >> 2) & 1)};
-        top.wrap(q, top.nodes);
-        const std::size_t j = top.node_index(q);
+      const std::array<std::size_t, 8> node = element_nodes(in.top, v);
+      for (int l = 0; l < 8; ++l)
         for (int comp = 0; comp < 3; ++comp)
-          result.displacement[3 * v + comp] += static_cast<float>(u[W * j + C * comp + fc] / 8.0);
-      }
+          result.displacement[3 * v + comp] += static_cast<float>(u[W * node[l] + C * comp + fc] / 8.0);
     }
   });
 }

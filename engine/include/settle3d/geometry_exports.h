@@ -43,7 +43,7 @@ void write_stl_ascii(const Pack& pack, const std::filesystem::path& path);
 void write_vtp(const Pack& pack, const std::filesystem::path& path);
 
 // Binary PLY: float32 points with their grain's id and type colour, triangles as index lists;
-// ~1.8 KB per grain at refinement 1, for ParaView, MeshLab and Blender. InputError beyond 2^31
+// ~1.8 KB per grain at refinement 1, for ParaView and other mesh viewers. InputError beyond 2^31
 // points (PLY's 32-bit indices).
 void write_ply(const Pack& pack, const std::filesystem::path& path);
 

@@ -32,6 +32,10 @@ struct VoxelOptions {
 };
 const char* header_unit_name(VoxelOptions::HeaderUnit unit);  // "mm", "um", "m"
 
+// How many whole voxels of voxel_mm cover `size` mm (at least 1; a side that is a whole number of
+// voxels up to rounding gets no sliver layer): the grid of every voxel image of a pack.
+double voxels_along(double size, double voxel_mm);
+
 // A MetaImage header as write_voxels writes it (ITK's key order, `Unit`, ElementDataFile last,
 // then the comment line "# settle3d: ... ; <values_comment>"), for other images of the box.
 std::string metaimage_header(const std::array<std::uint64_t, 3>& dims, double voxel_mm,
